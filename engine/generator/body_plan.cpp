@@ -174,8 +174,9 @@ BodyPlan plan_canonical_body(const BodyParams& P, bool fingers) {
     if (!fingers) {
       fb.add(hand_seg, Primitive::ellipsoid(H(0.125f, -0.004f, -0.004f),
                                             Vec3(0.06f, 0.011f, 0.038f) * hand, ci(hnd)));
-      fb.add(hand_seg, Primitive::round_cone(H(0.025f, -0.008f, 0.028f), 0.014f * hand,
-                                             H(0.085f, -0.012f, 0.058f), 0.0095f * hand, ci(hnd)));
+      // The thumb stays above the palm's lowest point, so a flat palm touches first.
+      fb.add(hand_seg, Primitive::round_cone(H(0.025f, -0.003f, 0.028f), 0.013f * hand,
+                                             H(0.085f, -0.006f, 0.058f), 0.0095f * hand, ci(hnd)));
       continue;
     }
     // Fingers: three phalanges each, one joint per phalanx, one segment per finger so that

@@ -183,7 +183,8 @@ float BodyField::value(const Vec3& p, const int* near, int count) const {
       continue;
     }
     float v = kFar;
-    for (int c : kids) v = std::min(v, smooth_min(f[s], g[c], segments[c].blend));
+    for (int c : kids)
+      v = std::min(v, smooth_min(f[s], g[c], segments[c].blend));
     g[s] = v;
   }
   float result = kFar;

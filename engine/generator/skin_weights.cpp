@@ -106,20 +106,25 @@ Skin compute_skin_weights(const Mesh& mesh, const Skeleton& skeleton, const Body
   Skin skin;
   skin.joints.assign(nv, {});
   skin.weights.assign(nv, {});
+  // Continuous truncation: keep the largest `max_influences` weights minus the first dropped
+  // one (and minus a 2 % floor), so a weight fades to zero exactly where it leaves the top
+  // set; a hard cut would make the weights (and the skinned surface) jump there.
   std::vector<int> order(used.size());
+  const int keep = std::min<int>(max_influences, int(order.size()));
   for (int v = 0; v < nv; ++v) {
     std::iota(order.begin(), order.end(), 0);
-    std::partial_sort(order.begin(), order.begin() + std::min<size_t>(max_influences, order.size()),
-                      order.end(),
+    const int sorted = std::min<int>(keep + 1, int(order.size()));
+    std::partial_sort(order.begin(), order.begin() + sorted, order.end(),
                       [&](int a, int b) { return w[a][v] != w[b][v] ? w[a][v] > w[b][v] : a < b; });
+    const float cut = std::max(0.02f, sorted > keep ? w[order[keep]][v] : 0.0f);
     auto& jv = skin.joints[v];
     auto& wv = skin.weights[v];
     jv.fill(0);
     wv.fill(0.0f);
     float sum = 0;
-    for (int k = 0; k < max_influences && k < int(order.size()); ++k) {
-      float x = w[order[k]][v];
-      if (x < 0.01f) break;
+    for (int k = 0; k < keep; ++k) {
+      float x = w[order[k]][v] - cut;
+      if (x <= 0) break;
       jv[k] = used[order[k]];
       wv[k] = x;
       sum += x;

@@ -4,9 +4,11 @@
 // there (the closest primitive), and to a heat source of strength H = 1 / d^2, d = distance to
 // that primitive's axis. Solving (K + M H) w_j = M H [owner == j] per joint (K the cotangent
 // stiffness matrix, M the lumped vertex areas) spreads each joint's region smoothly across its
-// boundaries, wider where the limb is thicker. The solutions sum to one at every vertex; they are
-// clamped at zero, the largest `max_influences` kept, and renormalised. One sparse Cholesky
-// factorisation serves all joints; single-threaded, so the result is deterministic.
+// boundaries, wider where the limb is thicker. The solutions sum to one at every vertex. The
+// largest `max_influences` are kept minus the largest dropped one (and a 2 % floor), then
+// renormalised: weights fade out continuously instead of being cut, so the skinned surface has
+// no steps. One sparse Cholesky factorisation serves all joints; single-threaded, so the
+// result is deterministic.
 #pragma once
 
 #include "engine/core/model.h"

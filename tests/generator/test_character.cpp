@@ -168,7 +168,8 @@ TEST_CASE("skin weights are normalised, at most 4 per vertex, hands and feet own
     // Weights blend across joints: some vertices near the elbow are shared about evenly.
     const Vec3 elbow = joint_rest(c, Canon::LeftForeArm);
     float skin_depth = 1e9f;
-    for (const auto& p : c.mesh.positions) skin_depth = std::min(skin_depth, (p - elbow).norm());
+    for (const auto& p : c.mesh.positions)
+      skin_depth = std::min(skin_depth, (p - elbow).norm());
     int blended = 0;
     for (int v = 0; v < c.mesh.vertex_count(); ++v)
       if ((c.mesh.positions[v] - elbow).norm() < 1.5f * skin_depth) {

@@ -1,0 +1,469 @@
+#include "engine/generator/motions.h"
+
+#include "engine/core/error.h"
+#include "engine/generator/author.h"
+#include "engine/generator/locomotion.h"
+
+#include <algorithm>
+#include <cmath>
+#include <functional>
+
+namespace tactile::gen {
+
+namespace {
+
+constexpr float kFps = 30.0f;
+
+Vec3 joint_pos(const Author& a, const Pose& p, Canon c) {
+  return a.world(p)[a.rig().need(c)].block<3, 1>(0, 3);
+}
+
+// The same pose with side s's palm moved `away` along the surface normal of its target.
+Pose approach_pose(const Author& a, const Pose& contact_pose, Side s, int target_vertex,
+                   const Vec3& finger_hint, const Vec3& pole, float away) {
+  Pose p = contact_pose;
+  Vec3 point = a.vertex(contact_pose, target_vertex);
+  Vec3 n = a.normal(contact_pose, target_vertex);
+  a.place_palm_at(p, s, point + n * away, n, finger_hint, pole);
+  return p;
+}
+
+// A palm goal for path keys: the target vertex, how the palm is held, and the offset from the
+// target (along the target's normal `normal_offset`, plus `extra` in world space) at key u.
+struct PalmGoal {
+  Side side;
+  int target;      ///< the vertex the hand vertex goes to
+  int orient;      ///< the vertex whose normal orients the palm
+  int hand_vertex; ///< -1: the palm vertex
+  Vec3 fingers, pole;
+  float standoff;
+  std::function<Vec3(const Vec3& normal, float u)> offset;
+};
+
+// Keys u = 1/n .. 1 of a Cartesian palm path starting from `start` (targets re-skinned at every
+// key, both hands placed twice per key because a target may sit on the other arm).
+std::vector<Pose> palm_path(const Author& a, const Pose& start, const std::vector<PalmGoal>& goals,
+                            int n) {
+  std::vector<Pose> keys;
+  Pose p = start;
+  for (int k = 1; k <= n; ++k) {
+    const float u = float(k) / float(n);
+    for (int it = 0; it < 2; ++it)
+      for (const auto& g : goals) {
+        Vec3 point = a.vertex(p, g.target), nrm = a.normal(p, g.orient);
+        a.place_palm_at(p, g.side, point + g.offset(nrm, u), nrm, g.fingers, g.pole,
+                        u >= 1.0f ? g.standoff : 0.0f, g.hand_vertex);
+      }
+    keys.push_back(p);
+  }
+  return keys;
+}
+
+// Copies side s's arm (upper arm, forearm, hand and fingers) local rotations from `src`.
+void copy_arm(const Author& a, Pose& dst, const Pose& src, Side s) {
+  const Rig& rig = a.rig();
+  const Skeleton& sk = rig.skeleton();
+  const int arm = rig.need(s == Side::Left ? Canon::LeftArm : Canon::RightArm);
+  for (int j = 0; j < sk.size(); ++j) {
+    int p = j;
+    while (p >= 0 && p != arm)
+      p = sk.parents[p];
+    if (p == arm) dst.local[j] = src.local[j];
+  }
+}
+
+std::vector<ContactEntry> join(std::vector<ContactEntry> x, const std::vector<ContactEntry>& y) {
+  x.insert(x.end(), y.begin(), y.end());
+  return x;
+}
+
+void check_depth(const Author& a, const Pose& p, const char* what) {
+  for (Side s : {Side::Left, Side::Right}) {
+    float d = a.hand_depth(p, s);
+    if (d > 0.004f * a.scale())
+      throw Error(a.character().source_path, std::string("could not place the ") + what +
+                                                 " contact: a hand sinks " +
+                                                 std::to_string(d * 1000) + " mm into the body");
+  }
+}
+
+// ---------------------------------------------------------------- clap
+
+void clap(const Author& a, Timeline& tl, int claps) {
+  const float s = a.scale();
+  const Pose& idle = a.idle();
+  // Meeting point in front of the chest.
+  const Vec3 chest = joint_pos(a, idle, Canon::Spine2) + Vec3(0, 0.08f * s, 0);
+  int front = a.surface_vertex(idle, chest, Vec3::UnitZ(), {Canon::Spine2, Canon::Spine1});
+  const Vec3 meet(0, chest.y(), a.vertex(idle, front).z() + 0.27f * s);
+  const Vec3 fingers(0, 0.45f, 1.0f);
+  const Vec3 pole_l(1, -1, -0.3f), pole_r(-1, -1, -0.3f);
+  auto both = [&](float gap, float standoff, int hv_l, int hv_r) {
+    Pose p = idle;
+    a.place_palm_at(p, Side::Left, meet + Vec3(gap, 0, 0), Vec3::UnitX(), fingers, pole_l, standoff,
+                    hv_l);
+    a.place_palm_at(p, Side::Right, meet - Vec3(gap, 0, 0), -Vec3::UnitX(), fingers, pole_r,
+                    standoff, hv_r);
+    return p;
+  };
+  // The touching vertices: start with the palm vertices; while a hand sinks into the other,
+  // make the deepest vertex pair the touching pair (both meet at the meeting point).
+  const float standoff = 0.0004f * s;
+  int hv_l = -1, hv_r = -1;
+  Pose closed = both(0, standoff, hv_l, hv_r);
+  const auto& right_probe = a.hand(Side::Right).probe;
+  for (int k = 0; k < 6; ++k) {
+    Author::Deepest d;
+    if (!a.deepest(closed, Side::Left, right_probe, d) || d.distance >= -0.0015f * s) break;
+    hv_l = d.hand_vertex;
+    hv_r = d.other_vertex;
+    closed = both(0, standoff, hv_l, hv_r);
+  }
+  const Pose open = both(0.09f * s, 0, hv_l, hv_r);
+  const Pose raised = both(0.16f * s, 0, hv_l, hv_r);
+  const int right_hand = a.rig().need(Canon::RightHand);
+  auto contacts = a.contact(closed, Side::Left, {right_hand});
+  check_depth(a, closed, "clap");
+  tl.move(raised, 0.75f);
+  for (int k = 0; k < claps; ++k) {
+    tl.move(closed, k == 0 ? 0.22f : 0.16f);
+    tl.hold(2.0f / kFps, contacts);
+    tl.move(open, 0.2f);
+  }
+  tl.hold(0.1f);
+  tl.move(idle, 0.8f);
+}
+
+// ---------------------------------------------------------------- hands on hips
+
+void hands_on_hips(const Author& a, Timeline& tl) {
+  const float s = a.scale();
+  const Pose& idle = a.idle();
+  const Vec3 hips = joint_pos(a, idle, Canon::Hips), spine = joint_pos(a, idle, Canon::Spine);
+  const float y = hips.y() + 0.55f * (spine.y() - hips.y());
+  const Vec3 fingers(0, -0.7f, 0.7f);
+  Pose contact = idle;
+  std::vector<ContactEntry> all;
+  const auto others = joints_of(
+      a.rig(), {Canon::Hips, Canon::Spine, Canon::Spine1, Canon::LeftUpLeg, Canon::RightUpLeg});
+  int tv[2];
+  for (int k = 0; k < 2; ++k) {
+    const Side side = k == 0 ? Side::Left : Side::Right;
+    const float sx = k == 0 ? 1.0f : -1.0f;
+    tv[k] = a.surface_vertex(idle, Vec3(0, y, hips.z()), Vec3(sx, 0, 0.15f),
+                             {Canon::Hips, Canon::Spine});
+    all = join(all, a.touch(contact, side, tv[k], fingers, Vec3(sx, 0, -0.5f), others));
+  }
+  Pose approach = contact;
+  for (int k = 0; k < 2; ++k) {
+    const float sx = k == 0 ? 1.0f : -1.0f;
+    approach = approach_pose(a, approach, k == 0 ? Side::Left : Side::Right, tv[k], fingers,
+                             Vec3(sx, 0, -0.5f), 0.07f * s);
+  }
+  check_depth(a, contact, "hands-on-hips");
+  tl.move(approach, 0.9f);
+  tl.move(contact, 0.45f);
+  tl.hold(1.3f, all);
+  tl.move(approach, 0.35f);
+  tl.move(idle, 0.8f);
+}
+
+// ---------------------------------------------------------------- one hand on a body part
+
+struct OneHand {
+  Side side;
+  std::vector<Canon> parts; ///< the ray's target parts
+  Vec3 origin, dir;         ///< the ray
+  Vec3 fingers, pole;
+  std::vector<Canon> others; ///< groups the pairs may use
+};
+
+void one_hand(const Author& a, Timeline& tl, const OneHand& h, const char* what, const Pose& body) {
+  const float s = a.scale();
+  int tv = a.surface_vertex(body, h.origin, h.dir, h.parts);
+  Pose contact = body;
+  auto entries = a.touch(contact, h.side, tv, h.fingers, h.pole, joints_of(a.rig(), h.others));
+  check_depth(a, contact, what);
+  Pose approach = approach_pose(a, contact, h.side, tv, h.fingers, h.pole, 0.07f * s);
+  tl.move(approach, 0.9f);
+  tl.move(contact, 0.45f);
+  tl.hold(1.2f, entries);
+  tl.move(approach, 0.35f);
+  tl.move(a.idle(), 0.8f);
+}
+
+OneHand head_spec(const Author& a) {
+  const Pose& idle = a.idle();
+  const Vec3 head = joint_pos(a, idle, Canon::Head) + Vec3(0, 0.08f * a.scale(), 0);
+  return {Side::Right,
+          {Canon::Head},
+          head,
+          Vec3(-0.15f, 1, 0.12f),
+          Vec3(1, 0, 0.6f),
+          Vec3(-1, 0.3f, -0.2f),
+          {Canon::Head, Canon::Neck}};
+}
+
+OneHand chest_spec(const Author& a) {
+  const Pose& idle = a.idle();
+  const Vec3 chest = joint_pos(a, idle, Canon::Spine2) + Vec3(0, 0.07f * a.scale(), 0);
+  return {Side::Right,
+          {Canon::Spine2, Canon::Spine1},
+          chest,
+          Vec3(0.35f, 0.05f, 1),
+          Vec3(1, 0.5f, 0),
+          Vec3(-0.6f, -1, 0.1f),
+          {Canon::Spine, Canon::Spine1, Canon::Spine2, Canon::Neck, Canon::LeftShoulder,
+           Canon::LeftArm}};
+}
+
+// ---------------------------------------------------------------- hands on knees
+
+void hands_on_knees(const Author& a, Timeline& tl) {
+  const Rig& rig = a.rig();
+  const float s = a.scale();
+  const Pose& idle = a.idle();
+  const float leg = rig.rest_position(Canon::Hips).y();
+  // Bend more until both hands can reach the knees.
+  Pose body;
+  for (float bend = 40.0f; bend <= 75.0f; bend += 5.0f) {
+    body = idle;
+    body.hips_offset = Vec3(0, -0.14f * leg, -0.07f * leg);
+    rig.set_deltas(body, {{Canon::Hips, axis_angle(Vec3::UnitX(), 0.45f * bend)},
+                          {Canon::Spine, axis_angle(Vec3::UnitX(), 0.7f * bend)},
+                          {Canon::Spine1, axis_angle(Vec3::UnitX(), 0.85f * bend)},
+                          {Canon::Spine2, axis_angle(Vec3::UnitX(), bend)},
+                          {Canon::Neck, axis_angle(Vec3::UnitX(), 0.55f * bend)},
+                          {Canon::Head, axis_angle(Vec3::UnitX(), 0.2f * bend)}});
+    for (Side side : {Side::Left, Side::Right}) {
+      const bool L = side == Side::Left;
+      Vec3 ankle = rig.rest_position(L ? Canon::LeftFoot : Canon::RightFoot);
+      rig.solve_leg(body, side, ankle, Vec3(L ? 0.15f : -0.15f, 0, 1), Quat::Identity());
+    }
+    // Reach: shoulder to knee against the arm length.
+    const Vec3 sh = joint_pos(a, body, Canon::LeftArm), kn = joint_pos(a, body, Canon::LeftLeg);
+    const float arm = rig.bone_length(Canon::LeftArm, Canon::LeftForeArm) +
+                      rig.bone_length(Canon::LeftForeArm, Canon::LeftHand);
+    if ((kn - sh).norm() < 0.92f * arm) break;
+  }
+  Pose contact = body;
+  std::vector<ContactEntry> all;
+  std::vector<int> tvs;
+  const Vec3 fingers_down(0, -1, 0.35f);
+  for (Side side : {Side::Left, Side::Right}) {
+    const bool L = side == Side::Left;
+    const Vec3 hip = joint_pos(a, body, L ? Canon::LeftUpLeg : Canon::RightUpLeg);
+    const Vec3 knee = joint_pos(a, body, L ? Canon::LeftLeg : Canon::RightLeg);
+    const Vec3 axis = (knee - hip).normalized();
+    const Vec3 origin = knee - axis * (0.07f * leg);
+    Vec3 up_front = Vec3(0, 0.5f, 1) - axis * axis.dot(Vec3(0, 0.5f, 1));
+    int tv = a.surface_vertex(
+        body, origin, up_front,
+        {L ? Canon::LeftUpLeg : Canon::RightUpLeg, L ? Canon::LeftLeg : Canon::RightLeg});
+    tvs.push_back(tv);
+    const Vec3 pole(L ? 1.0f : -1.0f, 0.3f, -0.4f);
+    auto others = joints_of(
+        rig, {L ? Canon::LeftUpLeg : Canon::RightUpLeg, L ? Canon::LeftLeg : Canon::RightLeg});
+    all = join(all, a.touch(contact, side, tv, fingers_down, pole, others));
+  }
+  check_depth(a, contact, "hands-on-knees");
+  Pose approach = contact;
+  for (int k = 0; k < 2; ++k) {
+    const bool L = k == 0;
+    approach = approach_pose(a, approach, L ? Side::Left : Side::Right, tvs[k], fingers_down,
+                             Vec3(L ? 1.0f : -1.0f, 0.3f, -0.4f), 0.06f * s);
+  }
+  tl.move(approach, 1.1f);
+  tl.move(contact, 0.4f);
+  tl.hold(1.3f, all);
+  tl.move(approach, 0.35f);
+  tl.move(idle, 1.0f);
+}
+
+// ---------------------------------------------------------------- arms crossed
+
+void arms_crossed(const Author& a, Timeline& tl) {
+  const Rig& rig = a.rig();
+  const float s = a.scale();
+  const Pose& idle = a.idle();
+  // A first guess: upper arms down and forward, forearms folded across the chest.
+  Pose p = idle;
+  {
+    std::vector<std::pair<Canon, Quat>> d;
+    for (int k = 0; k < 2; ++k) {
+      const bool L = k == 0;
+      Quat arm = axis_angle(Vec3::UnitX(), -35.0f) * axis_angle(Vec3::UnitZ(), L ? -62.0f : 62.0f);
+      Vec3 hinge = arm * Vec3(0, L ? -1.0f : 1.0f, 0);
+      Quat fore = axis_angle(hinge, 115.0f) * arm;
+      d.push_back({L ? Canon::LeftArm : Canon::RightArm, arm});
+      d.push_back({L ? Canon::LeftForeArm : Canon::RightForeArm, fore});
+      d.push_back({L ? Canon::LeftHand : Canon::RightHand, fore});
+    }
+    rig.set_deltas(p, d);
+  }
+  // Targets: the outer side of the other upper arm, fingers wrapping backwards, elbows
+  // forward; the left hand grips higher (45 % down the arm) than the right (60 %), so the
+  // forearms stack instead of colliding.
+  auto target_on = [&](const Pose& pose, Side arm_side, float along, const Vec3& dir) {
+    const bool L = arm_side == Side::Left;
+    Vec3 sh = joint_pos(a, pose, L ? Canon::LeftArm : Canon::RightArm);
+    Vec3 el = joint_pos(a, pose, L ? Canon::LeftForeArm : Canon::RightForeArm);
+    Vec3 mid = sh + along * (el - sh);
+    return a.surface_vertex(pose, mid, dir, {L ? Canon::LeftArm : Canon::RightArm});
+  };
+  const int tv_l = target_on(p, Side::Right, 0.45f, Vec3(-1, 0, 0.25f)); // left hand, right arm
+  const int tv_r = target_on(p, Side::Left, 0.6f, Vec3(1, 0, 0.25f));    // right hand, left arm
+  const Vec3 fingers_l(0, -0.2f, -1), fingers_r(0, -0.2f, -1);
+  const Vec3 pole_l(0.3f, -0.6f, 1), pole_r(-0.3f, -0.6f, 1);
+  const auto others_l = joints_of(rig, {Canon::RightArm, Canon::RightShoulder, Canon::RightForeArm,
+                                        Canon::Spine1, Canon::Spine2});
+  const auto others_r = joints_of(
+      rig, {Canon::LeftArm, Canon::LeftShoulder, Canon::LeftForeArm, Canon::Spine1, Canon::Spine2});
+  // Each hand's target moves with the other arm: alternate until both settle. While a hand
+  // sinks into the body, its deepest vertex becomes its touching vertex (see Author::touch).
+  const int orient[2] = {tv_l, tv_r};
+  int target[2] = {tv_l, tv_r}, hv[2] = {-1, -1};
+  const Vec3 fingers[2] = {fingers_l, fingers_r}, poles[2] = {pole_l, pole_r};
+  const float standoff = 0.0006f * s;
+  for (int round = 0; round < 6; ++round) {
+    for (int it = 0; it < 8; ++it)
+      for (int k = 0; k < 2; ++k) {
+        const Side side = k == 0 ? Side::Left : Side::Right;
+        a.place_palm_at(p, side, a.vertex(p, target[k]), a.normal(p, orient[k]), fingers[k],
+                        poles[k], standoff, hv[k]);
+      }
+    bool settled = true;
+    for (int k = 0; k < 2; ++k) {
+      const Side side = k == 0 ? Side::Left : Side::Right;
+      Author::Deepest d;
+      if (a.deepest(p, side, a.hand(side).others, d) && d.distance < -0.0015f * s) {
+        hv[k] = d.hand_vertex;
+        target[k] = d.other_vertex;
+        settled = false;
+      }
+    }
+    if (settled) break;
+  }
+  const auto cl = a.contact(p, Side::Left, others_l);
+  const auto cr = a.contact(p, Side::Right, others_r);
+  check_depth(a, p, "arms-crossed");
+  // Approach on straight palm paths: the upper (left) hand from the front, the lower (right)
+  // hand from below and well out along its target's normal (12 cm: it waits there while the
+  // left forearm folds in front of it), each ending along its target's normal, so neither
+  // passes through the other forearm.
+  std::vector<PalmGoal> goals = {{Side::Left, target[0], orient[0], hv[0], fingers_l, pole_l,
+                                  standoff,
+                                  [s](const Vec3& n, float u) -> Vec3 {
+                                    return (1 - u) * (0.06f * s * n + Vec3(0, 0, 0.05f) * s);
+                                  }},
+                                 {Side::Right, target[1], orient[1], hv[1], fingers_r, pole_r,
+                                  standoff, [s](const Vec3& n, float u) -> Vec3 {
+                                    return (1 - u) * (0.12f * s * n + Vec3(0, -0.05f, 0) * s);
+                                  }}};
+  Pose approach = palm_path(a, p, goals, 1).back(); // offsets at u = 1 are zero: re-place
+  {
+    // The pose at u = 0, solved from the contact pose.
+    Pose q = p;
+    for (int it = 0; it < 2; ++it)
+      for (const auto& g : goals) {
+        Vec3 point = a.vertex(q, g.target), nrm = a.normal(q, g.orient);
+        a.place_palm_at(q, g.side, point + g.offset(nrm, 0.0f), nrm, g.fingers, g.pole, 0.0f,
+                        g.hand_vertex);
+      }
+    approach = q;
+  }
+  std::vector<Pose> in = palm_path(a, approach, goals, 6);
+  in.back() = p;
+  std::vector<Pose> out(in.rbegin() + 1, in.rend());
+  out.push_back(approach);
+  // Via pose: forearms forward and apart, the left hand higher (the folding and unfolding
+  // pass through it, so the forearms never sweep through each other or the chest).
+  Pose via = idle;
+  {
+    std::vector<std::pair<Canon, Quat>> d;
+    for (int k = 0; k < 2; ++k) {
+      const bool L = k == 0;
+      Quat arm = axis_angle(Vec3::UnitX(), L ? -25.0f : -15.0f) *
+                 axis_angle(Vec3::UnitZ(), L ? -70.0f : 70.0f);
+      Vec3 hinge = arm * Vec3(0, L ? -1.0f : 1.0f, 0);
+      Quat fore = axis_angle(hinge, L ? 80.0f : 68.0f) * arm;
+      d.push_back({L ? Canon::LeftArm : Canon::RightArm, arm});
+      d.push_back({L ? Canon::LeftForeArm : Canon::RightForeArm, fore});
+      d.push_back({L ? Canon::LeftHand : Canon::RightHand, fore});
+    }
+    rig.set_deltas(via, d);
+  }
+  // The lower (right) arm folds first, then the upper (left) arm folds over it; unfolding
+  // goes the other way round.
+  Pose right_first = approach;
+  copy_arm(a, right_first, via, Side::Left);
+  tl.move(via, 0.55f);
+  tl.move(right_first, 0.4f);
+  tl.move(approach, 0.4f);
+  tl.path(in, 0.45f);
+  tl.hold(1.4f, join(cl, cr));
+  tl.path(out, 0.4f);
+  tl.move(right_first, 0.35f);
+  tl.move(via, 0.35f);
+  tl.move(idle, 0.7f);
+}
+
+} // namespace
+
+const std::vector<std::string>& motion_names() {
+  static const std::vector<std::string> names = {"clap",           "hands-on-hips", "hand-on-head",
+                                                 "hands-on-knees", "arms-crossed",  "hand-on-chest",
+                                                 "walk",           "jump",          "long"};
+  return names;
+}
+
+AuthoredMotion make_motion(const Character& c, const std::string& name,
+                           const ProgressFn& progress) {
+  if (std::find(motion_names().begin(), motion_names().end(), name) == motion_names().end()) {
+    std::string list;
+    for (const auto& n : motion_names())
+      list += (list.empty() ? "" : ", ") + n;
+    throw Error("unknown motion '" + name + "' (motions: " + list + ")");
+  }
+  report_progress(progress, 0.0, "preparing " + name);
+  Author a(c);
+  std::vector<Pose> poses;
+  std::vector<FrameAnnotation> frames;
+  if (name == "walk") {
+    author_walk(a, kFps, poses, frames);
+  } else if (name == "jump") {
+    author_jump(a, kFps, poses, frames);
+  } else {
+    Timeline tl(a.idle(), kFps);
+    tl.hold(0.4f);
+    if (name == "clap") clap(a, tl, 3);
+    if (name == "hands-on-hips") hands_on_hips(a, tl);
+    if (name == "hand-on-head") one_hand(a, tl, head_spec(a), "hand-on-head", a.idle());
+    if (name == "hand-on-chest") one_hand(a, tl, chest_spec(a), "hand-on-chest", a.idle());
+    if (name == "hands-on-knees") hands_on_knees(a, tl);
+    if (name == "arms-crossed") arms_crossed(a, tl);
+    if (name == "long") {
+      clap(a, tl, 2);
+      tl.hold(0.3f);
+      one_hand(a, tl, head_spec(a), "hand-on-head", a.idle());
+      tl.hold(0.3f);
+      one_hand(a, tl, chest_spec(a), "hand-on-chest", a.idle());
+      tl.hold(0.3f);
+      hands_on_hips(a, tl);
+    }
+    tl.hold(0.4f);
+    tl.sample(poses, frames);
+  }
+  report_progress(progress, 0.9, "sampling " + name);
+  AuthoredMotion out;
+  out.motion = a.rig().to_motion(poses, kFps, name);
+  out.annotation.character = c.name;
+  out.annotation.vertices = c.mesh.vertex_count();
+  out.annotation.motion = name;
+  out.annotation.fps = kFps;
+  out.annotation.frames = std::move(frames);
+  report_progress(progress, 1.0, "done");
+  return out;
+}
+
+} // namespace tactile::gen

@@ -1,0 +1,45 @@
+// Procedural motions authored on a given character, with their contact annotations.
+//
+// Contact motions (clap, hands-on-hips, hand-on-head, hands-on-knees, arms-crossed,
+// hand-on-chest, long) start and end in an idle pose (arms down, clear of the body). Each
+// contact's end pose is solved against the character's own mesh: the target is a vertex of the
+// touched body part found by a ray, the palm is oriented against the surface normal, two-bone
+// IK places the wrist, and the skinned palm vertex is driven onto the target (see author.h),
+// so on the character it was authored for every annotated pair is within 4 mm and no hand
+// sinks more than a few millimetres into the body. Moves ease in and out (smoothstep), holds
+// are exact copies of the contact pose; 30 fps.
+//
+// walk: five steps forward (+Z) from standing to standing, heel strike, foot flat, heel off,
+// toe off, each stance foot pinned to the ground (leg IK), pelvis bob and sway, arm swing.
+// jump: crouch, push off, ballistic flight (feet leave the ground), landing, recovery.
+// Foot flags say when the heel / the ball of each foot is on the ground and still.
+//
+// Deterministic; the character needs the canonical joints (any skeleton the humanoid mapper
+// maps, in a T-pose with palms down, +Y up, facing +Z).
+#pragma once
+
+#include "engine/core/model.h"
+#include "engine/core/progress.h"
+#include "engine/generator/annotation.h"
+
+#include <string>
+#include <vector>
+
+namespace tactile::gen {
+
+/// clap, hands-on-hips, hand-on-head, hands-on-knees, arms-crossed, hand-on-chest, walk,
+/// jump, long (in this order).
+const std::vector<std::string>& motion_names();
+
+struct AuthoredMotion {
+  Motion motion;               ///< on the character's skeleton, named after the motion
+  MotionAnnotation annotation; ///< one entry per frame
+};
+
+/// Authors `name` on `character`. Throws tactile::Error listing the motions when the name is
+/// unknown, or naming the problem when the character cannot perform it (unmapped skeleton, a
+/// contact that cannot be placed).
+AuthoredMotion make_motion(const Character& character, const std::string& name,
+                           const ProgressFn& progress = {});
+
+} // namespace tactile::gen

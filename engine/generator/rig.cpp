@@ -1,0 +1,228 @@
+#include "engine/generator/rig.h"
+
+#include "engine/core/error.h"
+#include "engine/core/kinematics.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace tactile::gen {
+
+namespace {
+
+// Rotation part of an affine matrix (columns normalised: skeletons may carry scale).
+Quat rot_of(const Mat4& m) {
+  Mat3 r = m.block<3, 3>(0, 0);
+  for (int i = 0; i < 3; ++i) {
+    float n = r.col(i).norm();
+    if (n > 0) r.col(i) /= n;
+  }
+  return Quat(r).normalized();
+}
+Vec3 pos_of(const Mat4& m) {
+  return m.block<3, 1>(0, 3);
+}
+
+// Swing-twist decomposition: the twist part of q about unit axis u.
+Quat twist_about(const Quat& q, const Vec3& u) {
+  Vec3 r(q.x(), q.y(), q.z());
+  Vec3 proj = u * r.dot(u);
+  Quat t(q.w(), proj.x(), proj.y(), proj.z());
+  float n = t.norm();
+  if (n < 1e-9f) return Quat::Identity();
+  t.coeffs() /= n;
+  return t;
+}
+
+} // namespace
+
+Quat axis_angle(const Vec3& axis, float angle_deg) {
+  return Quat(Eigen::AngleAxisf(angle_deg * float(M_PI) / 180.0f, axis.normalized()));
+}
+
+Quat frame_rotation(const Vec3& a0, const Vec3& b0, const Vec3& a1, const Vec3& b1) {
+  auto frame = [](const Vec3& a, const Vec3& b) {
+    Vec3 x = a.normalized();
+    Vec3 y = (b - x * x.dot(b));
+    if (y.norm() < 1e-6f) y = x.unitOrthogonal();
+    y.normalize();
+    Mat3 m;
+    m.col(0) = x;
+    m.col(1) = y;
+    m.col(2) = x.cross(y);
+    return m;
+  };
+  Mat3 r = frame(a1, b1) * frame(a0, b0).transpose();
+  return Quat(r).normalized();
+}
+
+Vec3 skin_vertex(const Character& c, int v, const std::vector<Mat4>& world) {
+  Eigen::Matrix<float, 3, 4> m = Eigen::Matrix<float, 3, 4>::Zero();
+  const auto& w = c.skin.weights[v];
+  const auto& j = c.skin.joints[v];
+  for (int k = 0; k < Skin::kMaxInfluences && w[k] > 0; ++k)
+    m += w[k] * (world[j[k]] * c.skin.inverse_bind[j[k]]).topRows<3>();
+  return m.leftCols<3>() * c.mesh.positions[v] + m.col(3);
+}
+
+Rig::Rig(const Character& character) : c_(&character) {
+  const Skeleton& s = character.skeleton;
+  s.validate();
+  if (!character.has_mesh() || character.skin.weights.size() != character.mesh.positions.size())
+    throw Error(character.source_path, "motion authoring needs a skinned mesh");
+  bool exact = s.size() >= kCanonCount;
+  for (int j = 0; j < kCanonCount && exact; ++j)
+    exact = s.find(kCanonName[j]) >= 0;
+  if (exact) {
+    for (int j = 0; j < kCanonCount; ++j)
+      map_.joint[j] = s.find(kCanonName[j]);
+  } else {
+    map_ = map_humanoid(s);
+  }
+  auto rw = s.rest_world();
+  rest_pos_.resize(s.size());
+  rest_rot_.resize(s.size());
+  for (int j = 0; j < s.size(); ++j) {
+    rest_pos_[j] = pos_of(rw[j]);
+    rest_rot_[j] = rot_of(rw[j]);
+  }
+  height_ = character.height();
+}
+
+int Rig::need(Canon c) const {
+  int j = joint(c);
+  if (j < 0)
+    throw Error(c_->source_path, std::string("the skeleton has no ") + kCanonName[ci(c)] +
+                                     " joint, which this motion needs");
+  return j;
+}
+
+float Rig::bone_length(Canon from, Canon to) const {
+  return (rest_pos_[need(to)] - rest_pos_[need(from)]).norm();
+}
+
+Pose Rig::rest_pose() const {
+  Pose p;
+  for (const auto& t : c_->skeleton.rest)
+    p.local.push_back(t.rotation);
+  return p;
+}
+
+void Rig::world(const Pose& p, std::vector<Mat4>& out) const {
+  const Skeleton& s = c_->skeleton;
+  out.resize(s.size());
+  const int hips = joint(Canon::Hips);
+  for (int j = 0; j < s.size(); ++j) {
+    Transform t = s.rest[j];
+    t.rotation = p.local[j];
+    if (j == hips) t.translation += p.hips_offset;
+    Mat4 l = t.matrix();
+    out[j] = s.parents[j] < 0 ? l : Mat4(out[s.parents[j]] * l);
+  }
+}
+
+void Rig::set_world_rotation(Pose& p, int j, const Quat& wr, const std::vector<Mat4>& w) const {
+  int parent = c_->skeleton.parents[j];
+  Quat pr = parent < 0 ? Quat::Identity() : rot_of(w[parent]);
+  p.local[j] = (pr.conjugate() * wr).normalized();
+}
+
+void Rig::set_deltas(Pose& p, const std::vector<std::pair<Canon, Quat>>& deltas) const {
+  std::vector<std::pair<int, Quat>> d;
+  for (const auto& [c, q] : deltas)
+    if (joint(c) >= 0) d.push_back({joint(c), q});
+  std::sort(d.begin(), d.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  std::vector<Mat4> w;
+  for (const auto& [j, q] : d) {
+    world(p, w);
+    set_world_rotation(p, j, (q * rest_rot_[j]).normalized(), w);
+  }
+}
+
+Quat Rig::delta(const Pose& p, int j, const std::vector<Mat4>& w) const {
+  (void)p;
+  return (rot_of(w[j]) * rest_rot_[j].conjugate()).normalized();
+}
+
+void Rig::solve_two_bone(Pose& p, int a, int b, int c, const Vec3& target, const Vec3& pole,
+                         const Vec3& hinge_rest, const Quat& end_delta, float twist_share) const {
+  std::vector<Mat4> w;
+  world(p, w);
+  const Vec3 S = pos_of(w[a]);
+  const float l1 = (rest_pos_[b] - rest_pos_[a]).norm();
+  const float l2 = (rest_pos_[c] - rest_pos_[b]).norm();
+  Vec3 to = target - S;
+  float d = to.norm();
+  Vec3 dir = d > 1e-6f ? Vec3(to / d) : Vec3(0, -1, 0);
+  d = std::clamp(d, std::abs(l1 - l2) + 1e-4f, l1 + l2 - 1e-4f);
+  float cos_a = std::clamp((l1 * l1 + d * d - l2 * l2) / (2 * l1 * d), -1.0f, 1.0f);
+  float sin_a = std::sqrt(std::max(0.0f, 1 - cos_a * cos_a));
+  Vec3 side = pole - dir * dir.dot(pole);
+  if (side.norm() < 1e-6f) side = dir.unitOrthogonal();
+  side.normalize();
+  const Vec3 E = S + l1 * (cos_a * dir + sin_a * side);
+  const Vec3 W = S + d * dir;
+  const Vec3 u1 = (E - S).normalized(), u2 = (W - E).normalized();
+  Vec3 hinge = u1.cross(u2);
+  if (hinge.norm() < 1e-4f) hinge = u1.cross(side); // straight limb: bend plane from the pole
+  hinge.normalize();
+
+  // Upper bone: rest (bone direction, hinge) -> (u1, hinge).
+  const Vec3 u1_rest = (rest_pos_[b] - rest_pos_[a]).normalized();
+  const Vec3 u2_rest = (rest_pos_[c] - rest_pos_[b]).normalized();
+  const Quat upper = frame_rotation(u1_rest, hinge_rest, u1, hinge);
+  Quat lower = frame_rotation(u2_rest, hinge_rest, u2, hinge);
+  // Share the end's twist about the lower bone with the lower bone (forearm pronation).
+  if (twist_share > 0) {
+    Quat rel = end_delta * lower.conjugate();
+    Quat tw = twist_about(rel, u2);
+    Quat part = Quat::Identity().slerp(twist_share, tw);
+    lower = (part * lower).normalized();
+  }
+  set_world_rotation(p, a, (upper * rest_rot_[a]).normalized(), w);
+  world(p, w);
+  set_world_rotation(p, b, (lower * rest_rot_[b]).normalized(), w);
+  world(p, w);
+  set_world_rotation(p, c, (end_delta * rest_rot_[c]).normalized(), w);
+}
+
+void Rig::solve_arm(Pose& p, Side side, const Vec3& wrist, const Vec3& pole,
+                    const Quat& hand_delta) const {
+  const bool L = side == Side::Left;
+  int a = need(L ? Canon::LeftArm : Canon::RightArm);
+  int b = need(L ? Canon::LeftForeArm : Canon::RightForeArm);
+  int c = need(L ? Canon::LeftHand : Canon::RightHand);
+  // Elbow flexion brings the forearm forward: hinge = bone direction x forward.
+  Vec3 u = (rest_pos_[c] - rest_pos_[b]).normalized();
+  Vec3 hinge = u.cross(Vec3::UnitZ());
+  if (hinge.norm() < 1e-3f) hinge = L ? Vec3(0, -1, 0) : Vec3(0, 1, 0);
+  solve_two_bone(p, a, b, c, wrist, pole, hinge.normalized(), hand_delta, 0.5f);
+}
+
+void Rig::solve_leg(Pose& p, Side side, const Vec3& ankle, const Vec3& pole,
+                    const Quat& foot_delta) const {
+  const bool L = side == Side::Left;
+  int a = need(L ? Canon::LeftUpLeg : Canon::RightUpLeg);
+  int b = need(L ? Canon::LeftLeg : Canon::RightLeg);
+  int c = need(L ? Canon::LeftFoot : Canon::RightFoot);
+  // Knee flexion brings the shank backwards: hinge = down x back = +X.
+  Vec3 u = (rest_pos_[c] - rest_pos_[b]).normalized();
+  Vec3 hinge = u.cross(-Vec3::UnitZ());
+  if (hinge.norm() < 1e-3f) hinge = Vec3::UnitX();
+  solve_two_bone(p, a, b, c, ankle, pole, hinge.normalized(), foot_delta, 0.0f);
+}
+
+Motion Rig::to_motion(const std::vector<Pose>& frames, float fps, const std::string& name) const {
+  const Skeleton& s = c_->skeleton;
+  Motion m = Motion::rest_pose(s, int(frames.size()), fps);
+  m.name = name;
+  const int hips = joint(Canon::Hips);
+  for (int f = 0; f < m.frames; ++f)
+    for (int j = 0; j < s.size(); ++j) {
+      m.rotation(f, j) = frames[f].local[j];
+      if (j == hips) m.translation(f, j) = s.rest[j].translation + frames[f].hips_offset;
+    }
+  return m;
+}
+
+} // namespace tactile::gen

@@ -1,0 +1,223 @@
+// Procedural motions: contacts placed on the authored character's own surface (pairs within
+// 5 mm, no hand deeper than 5 mm into the body at any frame, checked by LBS), foot plants that
+// do not slide, a jump that leaves the ground, determinism, unknown names refused.
+#include "engine/core/error.h"
+#include "engine/core/kinematics.h"
+#include "engine/generator/character.h"
+#include "engine/generator/motions.h"
+#include "engine/humanoid/humanoid.h"
+#include "tests/support.h"
+
+#include <map>
+#include <set>
+
+using namespace tactile;
+using namespace tactile::gen;
+
+namespace {
+
+const Character& source(const std::string& preset = "average") {
+  static std::map<std::string, Character> cache;
+  auto it = cache.find(preset);
+  if (it != cache.end()) return it->second;
+  CharacterOptions o;
+  o.vertices = 4000;
+  return cache.emplace(preset, make_character(body_preset(preset), o)).first->second;
+}
+
+const AuthoredMotion& authored(const std::string& name, const std::string& preset = "average") {
+  static std::map<std::string, AuthoredMotion> cache;
+  const std::string key = preset + "/" + name;
+  auto it = cache.find(key);
+  if (it != cache.end()) return it->second;
+  return cache.emplace(key, make_motion(source(preset), name)).first->second;
+}
+
+bool is_contact_motion(const std::string& n) {
+  return n != "walk" && n != "jump";
+}
+
+} // namespace
+
+TEST_CASE("contact motions touch on the authored character, hands never sink in", "[generator]") {
+  for (const auto& name : motion_names()) {
+    INFO(name);
+    const AuthoredMotion& am = authored(name);
+    const Character& c = source();
+    am.motion.validate(c.skeleton);
+    CHECK(am.motion.fps == 30.0f);
+    CHECK(am.motion.duration() > 2.5f);
+    REQUIRE(int(am.annotation.frames.size()) == am.motion.frames);
+    AnnotationCheck ch = check_annotation(c, am.motion, am.annotation);
+    INFO(ch.problem);
+    CHECK(ch.problem.empty());
+    CHECK(ch.max_hand_depth <= 0.005f);
+    if (is_contact_motion(name)) {
+      CHECK(ch.contact_frames >= 4);
+      CHECK(ch.pairs >= ch.contact_frames);
+      CHECK(ch.max_pair_distance <= 0.005f);
+      // Annotated distances are the real ones on this character.
+      for (const auto& fr : am.annotation.frames)
+        for (const auto& e : fr.contacts) {
+          CHECK((e.hand == "LeftHand" || e.hand == "RightHand"));
+          for (const auto& p : e.pairs)
+            CHECK(p.distance <= 0.005f);
+        }
+    } else {
+      CHECK(ch.contact_frames == 0);
+    }
+  }
+}
+
+TEST_CASE("each contact motion touches the body parts its name says", "[generator]") {
+  auto parts = [](const std::string& name) {
+    std::set<std::string> s;
+    for (const auto& fr : authored(name).annotation.frames)
+      for (const auto& e : fr.contacts)
+        s.insert(e.hand + "-" + e.other);
+    return s;
+  };
+  CHECK(parts("clap").count("LeftHand-RightHand"));
+  auto hips = parts("hands-on-hips");
+  bool left = false, right = false;
+  for (const auto& p : hips) {
+    left |= p.rfind("LeftHand-", 0) == 0 &&
+            (p.find("Hips") != std::string::npos || p.find("Spine") != std::string::npos);
+    right |= p.rfind("RightHand-", 0) == 0 &&
+             (p.find("Hips") != std::string::npos || p.find("Spine") != std::string::npos);
+  }
+  CHECK(left);
+  CHECK(right);
+  CHECK(parts("hand-on-head").count("RightHand-Head"));
+  auto knees = parts("hands-on-knees");
+  CHECK((knees.count("LeftHand-LeftUpLeg") + knees.count("LeftHand-LeftLeg")) > 0);
+  CHECK((knees.count("RightHand-RightUpLeg") + knees.count("RightHand-RightLeg")) > 0);
+  auto crossed = parts("arms-crossed");
+  CHECK(crossed.count("LeftHand-RightArm"));
+  CHECK(crossed.count("RightHand-LeftArm"));
+  auto chest = parts("hand-on-chest");
+  CHECK((chest.count("RightHand-Spine2") + chest.count("RightHand-Spine1")) > 0);
+  // The long clip chains several different contacts.
+  CHECK(parts("long").size() >= 4);
+}
+
+TEST_CASE("walk travels with planted feet that do not slide", "[generator]") {
+  const Character& c = source();
+  const AuthoredMotion& am = authored("walk");
+  auto world = forward_kinematics_all(c.skeleton, am.motion);
+  const int nj = c.skeleton.size();
+  auto pos = [&](int f, Canon j) { return Vec3(world[size_t(f) * nj + ci(j)].block<3, 1>(0, 3)); };
+  const Vec3 start = pos(0, Canon::Hips), end = pos(am.motion.frames - 1, Canon::Hips);
+  CHECK(end.z() - start.z() > 1.5f);
+  CHECK(std::abs(end.x() - start.x()) < 0.05f);
+  // Toe flag: the toe joint stays put; heel flag: the heel vertex stays put, on the ground.
+  int heel[2] = {-1, -1};
+  for (int v = 0; v < c.mesh.vertex_count(); ++v) {
+    const Vec3& p = c.mesh.positions[v];
+    int s = p.x() > 0 ? 0 : 1;
+    if (c.skin.joints[v][0] != ci(s == 0 ? Canon::LeftFoot : Canon::RightFoot) || p.y() > 0.004f)
+      continue;
+    if (heel[s] < 0 || p.z() < c.mesh.positions[heel[s]].z()) heel[s] = v;
+  }
+  REQUIRE(heel[0] >= 0);
+  REQUIRE(heel[1] >= 0);
+  std::vector<Vec3> prev, cur;
+  float slide = 0, height = 0;
+  int toe_frames = 0, heel_frames = 0, swing_frames = 0;
+  for (int f = 0; f < am.motion.frames; ++f) {
+    pose_mesh(c, am.motion, f, cur, nullptr);
+    const auto& ft = am.annotation.frames[f].feet;
+    const bool toe[2] = {ft.left_toe, ft.right_toe}, hl[2] = {ft.left_heel, ft.right_heel};
+    for (int s = 0; s < 2; ++s) {
+      swing_frames += !toe[s] && !hl[s];
+      const Canon tj = s == 0 ? Canon::LeftToeBase : Canon::RightToeBase;
+      if (f > 0) {
+        const auto& pf = am.annotation.frames[f - 1].feet;
+        const bool ptoe = s == 0 ? pf.left_toe : pf.right_toe;
+        const bool pheel = s == 0 ? pf.left_heel : pf.right_heel;
+        if (toe[s] && ptoe) {
+          slide = std::max(slide, (pos(f, tj) - pos(f - 1, tj)).norm());
+          ++toe_frames;
+        }
+        if (hl[s] && pheel) {
+          slide = std::max(slide, (cur[heel[s]] - prev[heel[s]]).norm());
+          height = std::max(height, std::abs(cur[heel[s]].y()));
+          ++heel_frames;
+        }
+      }
+    }
+    prev = cur;
+  }
+  CHECK(toe_frames > 40);
+  CHECK(heel_frames > 40);
+  CHECK(swing_frames > 30);
+  CHECK(slide <= 0.002f);
+  CHECK(height <= 0.01f);
+}
+
+TEST_CASE("jump leaves the ground and lands", "[generator]") {
+  const Character& c = source();
+  const AuthoredMotion& am = authored("jump");
+  float highest_low = 0;
+  int airborne = 0;
+  std::vector<Vec3> p;
+  for (int f = 0; f < am.motion.frames; ++f) {
+    pose_mesh(c, am.motion, f, p, nullptr);
+    float low = 1e9f;
+    for (const auto& x : p)
+      low = std::min(low, x.y());
+    highest_low = std::max(highest_low, low);
+    const auto& ft = am.annotation.frames[f].feet;
+    airborne += !ft.left_toe && !ft.left_heel && !ft.right_toe && !ft.right_heel;
+    if (f == 0 || f == am.motion.frames - 1) CHECK(std::abs(low) < 0.01f);
+  }
+  CHECK(highest_low > 0.08f); // the lowest vertex is well above the floor at the apex
+  CHECK(airborne >= 6);
+}
+
+TEST_CASE("motions work on other body shapes too", "[generator]") {
+  for (const char* preset : {"bulky", "child"})
+    for (const char* name : {"clap", "hands-on-hips", "arms-crossed"}) {
+      INFO(preset << " " << name);
+      const AuthoredMotion& am = authored(name, preset);
+      AnnotationCheck ch = check_annotation(source(preset), am.motion, am.annotation);
+      CHECK(ch.problem.empty());
+      CHECK(ch.contact_frames > 0);
+      CHECK(ch.max_pair_distance <= 0.005f);
+      CHECK(ch.max_hand_depth <= 0.005f);
+    }
+}
+
+TEST_CASE("motions are deterministic", "[generator]") {
+  AuthoredMotion a = make_motion(source(), "hands-on-hips");
+  const AuthoredMotion& b = authored("hands-on-hips");
+  REQUIRE(a.motion.frames == b.motion.frames);
+  bool same = true;
+  for (size_t i = 0; i < a.motion.rotations.size(); ++i) {
+    same &= a.motion.rotations[i].coeffs() == b.motion.rotations[i].coeffs();
+    same &= a.motion.translations[i] == b.motion.translations[i];
+  }
+  CHECK(same);
+  CHECK(a.annotation.to_json().dump() == b.annotation.to_json().dump());
+}
+
+TEST_CASE("annotation JSON round-trips and rejects garbage", "[generator]") {
+  const AuthoredMotion& am = authored("clap");
+  auto j = am.annotation.to_json();
+  MotionAnnotation back = MotionAnnotation::from_json(j, "clap.json");
+  CHECK(back.to_json().dump() == j.dump());
+  CHECK(back.contact_frames() == am.annotation.contact_frames());
+  nlohmann::json bad = j;
+  bad["frames"] = 3;
+  CHECK_THROWS_WITH(MotionAnnotation::from_json(bad, "x.json"), Catch::Contains("x.json"));
+  CHECK_THROWS_AS(MotionAnnotation::from_json(nlohmann::json::object(), "y.json"), Error);
+  // A mismatched character is reported by the checker, not crashed on.
+  MotionAnnotation wrong = am.annotation;
+  wrong.vertices += 1;
+  CHECK_FALSE(check_annotation(source(), am.motion, wrong).problem.empty());
+}
+
+TEST_CASE("unknown motions are refused with the list of motions", "[generator]") {
+  CHECK_THROWS_WITH(make_motion(source(), "moonwalk"),
+                    Catch::Contains("unknown motion 'moonwalk'") && Catch::Contains("clap"));
+}
