@@ -80,6 +80,10 @@ enum class Query { Intersect, Near };
 // Measured on a 14k-triangle character, one Embree primitive per triangle gave ~245k callbacks
 // per frame and ~9 ms of CPU in rtcCollide alone; with patches Embree's share is negligible.
 constexpr int kPatch = 8;
+// The per-patch passes (boxes, pairs inside a patch) are cheap (~0.1 ms at 20k triangles):
+// spawning a thread for them cost more than it saved in measurements, so they run on the
+// calling thread below this many patches.
+constexpr int kParallelPatches = 16384;
 
 /// The boxes of one patch's triangles, lane x = the patch's x-th triangle (empty lanes never
 /// overlap anything: lo = +inf, hi = -inf).
@@ -361,7 +365,7 @@ struct CollisionDetector::Impl {
             patch_box[size_t(p)] = all;
           }
         },
-        256);
+        kParallelPatches);
   }
 
   static void bounds_cb(const RTCBoundsFunctionArguments* args) {
@@ -471,7 +475,7 @@ struct CollisionDetector::Impl {
             for (int p = begin; p < end; ++p)
               inside_patch(uint32_t(p), out);
           },
-          512);
+          kParallelPatches);
     }
     std::vector<NearTrianglePair> out;
     stats = {};

@@ -144,10 +144,11 @@ private:
 
 /// Exact test: do the closed triangles (a0,a1,a2) and (b0,b1,b2) share at least one point?
 /// Robust to coplanar triangles (2D overlap test) and degenerate ones (a zero-area triangle is
-/// treated as its longest edge). Orientation predicates in double precision on the float
-/// inputs: exactly coplanar or touching inputs (shared planes, axis-aligned boxes) give exact
-/// zeros and take the coplanar path; only inputs within ~1e-15 relative of a degeneracy can be
-/// misjudged.
+/// treated as its longest edge). Orientation predicates in double precision with a rounding
+/// error bound: a sign is used only when it is certain; undecidable ones (coplanar float points
+/// in a tilted plane, e.g. the planar quad columns of a cylinder, or a line grazing an edge) go
+/// to the 2D test in the plane or to a distance test (touching within 1e-12 of the triangle
+/// sizes counts). Only inputs within that tolerance of touching can be misjudged.
 bool triangles_intersect(const Vec3& a0, const Vec3& a1, const Vec3& a2, const Vec3& b0,
                          const Vec3& b1, const Vec3& b2);
 

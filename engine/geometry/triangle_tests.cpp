@@ -2,10 +2,13 @@
 //
 // Intersection: two closed triangles meet iff an edge of one meets the other triangle (their
 // intersection is a convex set whose extreme points lie on an edge of one of them). Each
-// segment-triangle test uses orientation predicates in double precision: the float inputs make
-// the differences exact and exactly coplanar or touching configurations (axis-aligned boxes,
-// shared planes) produce exact zeros, which are then handled by a 2D test in the plane.
-// Degenerate (zero-area) triangles are treated as their longest edge.
+// segment-triangle test uses filtered orientation predicates in double precision: a sign is
+// taken only when it exceeds the evaluation's rounding error bound (then it is exact), else it
+// counts as zero. A segment with both ends in the plane (within rounding: exactly coplanar
+// float points that double arithmetic cannot resolve, e.g. the planar quad columns of a
+// cylinder) is decided by a 2D test in the plane; a crossing whose edge tests cannot be decided
+// by the distance from the plane point to the triangle. Degenerate (zero-area) triangles are
+// treated as their longest edge.
 #include "engine/geometry/triangle_tests.h"
 #include "engine/geometry/collision.h"
 
@@ -17,8 +20,26 @@ namespace tactile::tritest {
 
 namespace {
 
-double orient3d(const D3& a, const D3& b, const D3& c, const D3& d) {
-  return (b - a).cross(c - a).dot(d - a);
+// Sign of (b - a) x (c - a) . (d - a) (> 0: d on the side the normal of abc points to), or 0
+// when the double evaluation cannot decide it. The determinant is evaluated as
+// (a - d) . ((b - d) x (c - d)) (the same value, negated), whose rounding error is bounded by
+// 7.8e-16 times its permanent (Shewchuk's orient3d error bound A, which includes the rounding
+// of the differences): beyond the bound the sign is exact. Float points that lie exactly in one
+// plane but do not share an axis-aligned one (a planar quad column of a cylinder) evaluate to
+// rounding noise of either sign, which a plain sign test takes for a crossing.
+int orient3d(const D3& a, const D3& b, const D3& c, const D3& d) {
+  const D3 ad = a - d, bd = b - d, cd = c - d;
+  const double bc_x = bd.y() * cd.z() - bd.z() * cd.y();
+  const double bc_y = bd.z() * cd.x() - bd.x() * cd.z();
+  const double bc_z = bd.x() * cd.y() - bd.y() * cd.x();
+  const double det = ad.x() * bc_x + ad.y() * bc_y + ad.z() * bc_z;
+  const double perm = std::abs(ad.x()) * (std::abs(bd.y() * cd.z()) + std::abs(bd.z() * cd.y())) +
+                      std::abs(ad.y()) * (std::abs(bd.z() * cd.x()) + std::abs(bd.x() * cd.z())) +
+                      std::abs(ad.z()) * (std::abs(bd.x() * cd.y()) + std::abs(bd.y() * cd.x()));
+  constexpr double kBound = 7.771561172376103e-16; // (7 + 56 eps) eps, eps = 2^-53
+  if (det > kBound * perm) return -1;
+  if (-det > kBound * perm) return 1;
+  return 0;
 }
 
 double orient2d(const D2& a, const D2& b, const D2& c) {
@@ -107,10 +128,11 @@ bool segment_triangle(const D3& p, const D3& q, const Tri& t, D3* hit) {
     }
     return false;
   }
-  double sp = orient3d(t.v[0], t.v[1], t.v[2], p);
-  double sq = orient3d(t.v[0], t.v[1], t.v[2], q);
-  if ((sp > 0 && sq > 0) || (sp < 0 && sq < 0)) return false;
+  const int sp = orient3d(t.v[0], t.v[1], t.v[2], p);
+  const int sq = orient3d(t.v[0], t.v[1], t.v[2], q);
+  if (sp * sq > 0) return false;
   if (sp == 0 && sq == 0) {
+    // In the plane (within rounding): decided in 2D.
     bool r = coplanar_segment_triangle(p, q, t, dominant_axis(t.n));
     if (r && hit) {
       D3 c1, c2;
@@ -119,26 +141,39 @@ bool segment_triangle(const D3& p, const D3& q, const Tri& t, D3* hit) {
     }
     return r;
   }
-  double o0 = orient3d(p, q, t.v[0], t.v[1]);
-  double o1 = orient3d(p, q, t.v[1], t.v[2]);
-  double o2 = orient3d(p, q, t.v[2], t.v[0]);
-  bool r = (o0 >= 0 && o1 >= 0 && o2 >= 0) || (o0 <= 0 && o1 <= 0 && o2 <= 0);
-  if (r && hit) *hit = p + (q - p) * (sp / (sp - sq));
+  // The plane point of the segment (an end point when it only touches the plane).
+  const D3 n = t.n.normalized();
+  const double dp = n.dot(p - t.v[0]), dq = n.dot(q - t.v[0]);
+  const D3 x = sp == 0 ? p : sq == 0 ? q : D3(p + (q - p) * (dp / (dp - dq)));
+  const int o0 = orient3d(p, q, t.v[0], t.v[1]);
+  const int o1 = orient3d(p, q, t.v[1], t.v[2]);
+  const int o2 = orient3d(p, q, t.v[2], t.v[0]);
+  if (o0 != 0 && o1 != 0 && o2 != 0) {
+    const bool r = (o0 > 0 && o1 > 0 && o2 > 0) || (o0 < 0 && o1 < 0 && o2 < 0);
+    if (r && hit) *hit = x;
+    return r;
+  }
+  // The line passes within rounding of an edge of t (or the segment is nearly in the plane):
+  // the sign tests cannot decide, the distance from the plane point to t does (closed triangle,
+  // touching within 1e-12 of the sizes involved counts).
+  D3 on_t;
+  const double size2 = std::max(
+      {(q - p).squaredNorm(), (t.v[1] - t.v[0]).squaredNorm(), (t.v[2] - t.v[0]).squaredNorm()});
+  const bool r = point_triangle(x, t, on_t) <= 1e-24 * size2;
+  if (r && hit) *hit = x;
   return r;
 }
 
 bool intersect(const Tri& a, const Tri& b, D3* hit) {
-  // Plane rejection (Moller): all vertices of one strictly on one side of the other's plane.
-  if (!b.degenerate) {
-    double d0 = b.n.dot(a.v[0] - b.v[0]), d1 = b.n.dot(a.v[1] - b.v[0]),
-           d2 = b.n.dot(a.v[2] - b.v[0]);
-    if ((d0 > 0 && d1 > 0 && d2 > 0) || (d0 < 0 && d1 < 0 && d2 < 0)) return false;
-  }
-  if (!a.degenerate) {
-    double d0 = a.n.dot(b.v[0] - a.v[0]), d1 = a.n.dot(b.v[1] - a.v[0]),
-           d2 = a.n.dot(b.v[2] - a.v[0]);
-    if ((d0 > 0 && d1 > 0 && d2 > 0) || (d0 < 0 && d1 < 0 && d2 < 0)) return false;
-  }
+  // Plane rejection (Moller): all vertices of one certainly on one side of the other's plane.
+  auto one_side = [](const Tri& t, const Tri& o) {
+    const int s0 = orient3d(t.v[0], t.v[1], t.v[2], o.v[0]);
+    const int s1 = orient3d(t.v[0], t.v[1], t.v[2], o.v[1]);
+    const int s2 = orient3d(t.v[0], t.v[1], t.v[2], o.v[2]);
+    return s0 != 0 && s0 == s1 && s1 == s2;
+  };
+  if (!b.degenerate && one_side(b, a)) return false;
+  if (!a.degenerate && one_side(a, b)) return false;
   if (a.degenerate && b.degenerate) {
     D3 c1, c2;
     double d2 = segment_segment(a.s0, a.s1, b.s0, b.s1, c1, c2);

@@ -10,9 +10,14 @@
 //     zero for a one-frame motion), in units per second.
 //  2. Candidates: the collision BVH (engine/geometry/collision.h) returns the pairs of triangles,
 //     one of a hand group and one of another group, that intersect or come closer than the
-//     proximity radius (default 1 cm). Real files touch without intersecting (a hand resting on
-//     a hip hovers a few millimetres off the skin), hence the radius. Groups tested against each
-//     hand: every other group and the other hand, except the hand's own forearm (the two are
+//     proximity radius (default 0.3 cm). Real files touch without intersecting (a hand resting
+//     on a hip hovers a few millimetres off the skin), hence the radius. It bounds how far apart
+//     two parts moving together (item 4) may be: with 1 cm, the generator's annotated motions
+//     (tests/contacts/test_generated.cpp) gave false contacts of a hand gliding 5-12 mm over the
+//     other forearm (arms-crossed) and of a hand at rest 1 cm off the thigh next to the hip it
+//     touched (hands-on-hips); 0.3 cm (3.8 mm at 1.75 m) keeps every annotated contact (their
+//     pairs are within 4 mm, the surfaces within 1-2 mm) and none of those. Groups tested against
+//     each hand: every other group and the other hand, except the hand's own forearm (the two are
 //     joined at the wrist and overlap whenever the wrist bends, which is not a contact) and the
 //     hand itself (a fist). Triangles on the seams between groups (vertices of two groups)
 //     belong to no group and are never tested.
@@ -51,13 +56,13 @@ class CollisionDetector;
 
 struct SelfContactSettings {
   enum class GapMeasure { Surface, Vertices };
-  float reference_height = 1.38f;   ///< height at which the distances below are given
-  float touch_distance = 0.002f;    ///< contact when the gap is below this (paper: 0.2 cm)
-  float proximity_distance = 0.01f; ///< candidate radius (>= touch_distance)
-  float cosine_threshold = 0.9f;    ///< contact when the mean cosine similarity exceeds this
-  float rest_speed = 0.05f;         ///< speed (per second) below which a vertex is at rest
-  int pairs_per_contact = 3;        ///< closest vertex pairs kept per contact (>= 1)
-  bool exclude_own_forearm = true;  ///< skip hand vs its own forearm (see the file comment)
+  float reference_height = 1.38f;    ///< height at which the distances below are given
+  float touch_distance = 0.002f;     ///< contact when the gap is below this (paper: 0.2 cm)
+  float proximity_distance = 0.003f; ///< candidate radius (>= touch_distance)
+  float cosine_threshold = 0.9f;     ///< contact when the mean cosine similarity exceeds this
+  float rest_speed = 0.05f;          ///< speed (per second) below which a vertex is at rest
+  int pairs_per_contact = 3;         ///< closest vertex pairs kept per contact (>= 1)
+  bool exclude_own_forearm = true;   ///< skip hand vs its own forearm (see the file comment)
   GapMeasure gap_measure = GapMeasure::Surface;
   float group_threshold = 0.5f; ///< skinning weight that puts a vertex in a group
   /// Throws tactile::Error on a non-positive or inconsistent value.

@@ -58,4 +58,51 @@ std::string group_name(int group) {
   return kCanonName[group];
 }
 
+std::array<std::array<int, kCanonCount>, kCanonCount> canonical_bone_hops(const CanonRig& rig) {
+  // node[c]: c itself when present, else its nearest present ancestor (the hips at worst).
+  std::array<int, kCanonCount> node{}, up{}, depth{};
+  for (int c = 0; c < kCanonCount; ++c) {
+    int a = c;
+    while (a > 0 && !rig.present[a])
+      a = kCanonParent[a];
+    node[c] = std::max(a, 0);
+  }
+  // kCanonParent is topological (parents first), so depths fill in one pass.
+  for (int c = 0; c < kCanonCount; ++c) {
+    up[c] = c == 0 ? -1 : node[kCanonParent[c]];
+    depth[c] = c == 0 ? 0 : depth[up[c]] + 1;
+  }
+  std::array<std::array<int, kCanonCount>, kCanonCount> hops{};
+  for (int a = 0; a < kCanonCount; ++a)
+    for (int b = 0; b < kCanonCount; ++b) {
+      int x = node[a], y = node[b], steps = 0;
+      for (; x != y; ++steps) {
+        if (depth[x] < depth[y]) std::swap(x, y);
+        x = up[x];
+      }
+      hops[a][b] = steps;
+    }
+  return hops;
+}
+
+std::vector<int> dominant_triangle_owners(const CanonRig& rig,
+                                          const std::vector<std::array<uint32_t, 3>>& triangles) {
+  const auto w = canonical_weights(rig);
+  std::vector<int> owner(triangles.size(), -1);
+  for (size_t t = 0; t < triangles.size(); ++t) {
+    std::array<float, kCanonCount> sum{};
+    for (uint32_t v : triangles[t]) {
+      if (v >= w.size())
+        throw Error("triangle owners: triangle " + std::to_string(t) + " uses vertex " +
+                    std::to_string(v) + ", the rig skins " + std::to_string(w.size()));
+      for (int c = 0; c < kCanonCount; ++c)
+        sum[c] += w[v][c];
+    }
+    float best = 0;
+    for (int c = 0; c < kCanonCount; ++c)
+      if (sum[c] > best) best = sum[c], owner[t] = c;
+  }
+  return owner;
+}
+
 } // namespace tactile

@@ -53,4 +53,16 @@ inline bool is_hand_group(int g) {
   return g == ci(Canon::LeftHand) || g == ci(Canon::RightHand);
 }
 
+/// Bones between canonical joints a and b on the rig's canonical tree, absent joints contracted
+/// onto their nearest present ancestor (an absent joint counts as that ancestor). Used by the
+/// penetration pair rule (retarget/metrics/penetration_pairs.h); the optimiser's rule too.
+std::array<std::array<int, kCanonCount>, kCanonCount> canonical_bone_hops(const CanonRig& rig);
+
+/// Dominant canonical owner per triangle: the canonical joint with the largest summed canonical
+/// weight (canonical_weights) over its three vertices, or -1 when it has none (static). The rig
+/// needs canonical skinning of the triangles' mesh (throws tactile::Error otherwise or on an index
+/// out of range).
+std::vector<int> dominant_triangle_owners(const CanonRig& rig,
+                                          const std::vector<std::array<uint32_t, 3>>& triangles);
+
 } // namespace tactile

@@ -3,6 +3,7 @@
 #include "engine/core/error.h"
 #include "engine/core/kinematics.h"
 #include "engine/humanoid/humanoid.h"
+#include "retarget/metrics/penetration_pairs.h"
 #include "retarget/metrics/penetration_rate.h"
 #include "retarget/penetration/cone_field.h"
 
@@ -132,8 +133,13 @@ Metrics compute_metrics(const MetricsCase& in, const MetricsSettings& settings,
   ps.weighting.geodesic = settings.geodesic;
   ps.weighting.strength = settings.geodesic_strength;
   ps.geodesic.landmarks = settings.geodesic_landmarks;
-  PenetrationEnergy energy(normalized, ps, stages.sub(0.45, 0.55));
-  PenetrationRate rate(tgt, *in.target_rig, settings.rate_margin);
+  PenetrationEnergy energy(normalized, ps,
+                           motion_penetration_rule(*in.target_rig, normalized.triangles,
+                                                   settings.skip_adjacent_hops,
+                                                   settings.ignore_rest_intersections),
+                           stages.sub(0.45, 0.55));
+  PenetrationRate rate(tgt, *in.target_rig, settings.rate_margin,
+                       settings.ignore_rest_intersections);
 
   out.penetration_per_frame.resize(n);
   out.penetration_rate_per_frame.resize(n);

@@ -4,7 +4,10 @@
 //  penetration       E_int of Eq. 4 (retarget/penetration/cone_field.h) on the posed target
 //                    mesh with its vertices divided by the target height, colliding triangle
 //                    pairs from the collision BVH, geodesic weights of Eq. 5 (settings);
-//                    per frame, then the mean over frames.
+//                    per frame, then the mean over frames. Pairs that intersect in the bind
+//                    pose and pairs of bones at most 2 apart are not counted (the optimiser's
+//                    rule, penetration_pairs.h): the figure is what the motion causes, 0 for
+//                    the bind pose of any character, however its pieces overlap.
 //  contact_error     the source self-contacts (contact_analysis.h) transferred to the target
 //                    through the vertex correspondence; per contact frame the mean distance
 //                    between the target vertex pairs, divided by the target height; the mean
@@ -43,7 +46,13 @@ struct MetricsSettings {
   float geodesic_strength = 1.0f; ///< w = (1 - s) + s * w_geodesic
   int geodesic_landmarks = 512;   ///< GeodesicTableOptions::landmarks
   float rate_margin = 0.05f;      ///< PenetrationRate attachment band, fraction of height
-  ContactSettings contacts;       ///< self-contact detection (source) and foot contacts (both)
+  /// Penetration pair rule (penetration_pairs.h, the optimiser's): owners at most this many
+  /// bones apart are not tested (-1: every pair).
+  int skip_adjacent_hops = 2;
+  /// Drop pairs intersecting in the target's bind pose, and leave out of the penetration rate
+  /// the limb vertices already behind the body there (penetration_rate.h).
+  bool ignore_rest_intersections = true;
+  ContactSettings contacts; ///< self-contact detection (source) and foot contacts (both)
   CorrespondenceSettings correspondence;
 };
 

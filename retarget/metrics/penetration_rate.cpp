@@ -39,7 +39,8 @@ KdTree<3> tree_of(std::span<const Vec3> positions, const std::vector<uint32_t>& 
 
 } // namespace
 
-PenetrationRate::PenetrationRate(const Character& c, const CanonRig& rig, float margin) {
+PenetrationRate::PenetrationRate(const Character& c, const CanonRig& rig, float margin,
+                                 bool ignore_rest) {
   if (!c.has_mesh()) throw Error(c.source_path, "penetration rate needs a mesh");
   vertex_count_ = c.mesh.vertex_count();
   VertexGroups g = build_vertex_groups(rig, c.mesh.triangles);
@@ -54,11 +55,25 @@ PenetrationRate::PenetrationRate(const Character& c, const CanonRig& rig, float 
   const float h = rig.height > 0 ? rig.height : c.height();
   const float band2 = (margin * h) * (margin * h);
   KdTree<3> tree = tree_of(c.mesh.positions, body_);
+  // The bind normals that pose_mesh skins (computed when the file has none).
+  Mesh computed;
+  const Mesh* reference = &c.mesh;
+  if (ignore_rest && c.mesh.normals.size() != c.mesh.positions.size()) {
+    computed = c.mesh;
+    computed.compute_normals();
+    reference = &computed;
+  }
   for (uint32_t v : limbs) {
     const Vec3& p = c.mesh.positions[v];
     float d2 = 0;
-    tree.nearest({p.x(), p.y(), p.z()}, &d2);
-    if (d2 >= band2) limb_.push_back(v);
+    const int k = tree.nearest({p.x(), p.y(), p.z()}, &d2);
+    if (d2 < band2) continue;
+    const uint32_t b = body_[size_t(k)];
+    if (ignore_rest && (p - reference->positions[b]).dot(reference->normals[b]) < 0) {
+      ++rest_inside_;
+      continue;
+    }
+    limb_.push_back(v);
   }
 }
 

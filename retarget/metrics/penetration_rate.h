@@ -11,6 +11,10 @@
 //  - limb vertices that are within `margin` (default 5% of the height) of a body vertex in the
 //    reference pose are left out: they form the band where a limb joins the body (armpit,
 //    groin), where the nearest-vertex sign is meaningless even with no penetration at all;
+//  - with ignore_rest (the default), limb vertices that already penetrate by this test in the
+//    reference pose (overlapping pieces: KayKit's arms sunk into its body) are left out too, so
+//    the rate measures what a motion causes (the same idea as the penetration metric's
+//    reference-pose pairs, penetration_pairs.h);
 //  - rate = penetrating limb vertices / counted limb vertices (0 when none is counted).
 #pragma once
 
@@ -28,18 +32,22 @@ class PenetrationRate {
 public:
   /// Precomputes the limb and body vertex sets on the reference mesh of `c`. Throws
   /// tactile::Error when the character has no mesh, no limb or no body vertex.
-  PenetrationRate(const Character& c, const CanonRig& rig, float margin = 0.05f);
+  PenetrationRate(const Character& c, const CanonRig& rig, float margin = 0.05f,
+                  bool ignore_rest = true);
 
   /// Rate for posed positions and normals (one per mesh vertex).
   double rate(std::span<const Vec3> positions, std::span<const Vec3> normals) const;
 
   int counted_limb_vertices() const { return int(limb_.size()); }
+  /// Limb vertices left out because they penetrate in the reference pose (ignore_rest).
+  int rest_penetrating_vertices() const { return rest_inside_; }
   int body_vertices() const { return int(body_.size()); }
 
 private:
   std::vector<uint32_t> limb_; ///< limb vertices outside the attachment band
   std::vector<uint32_t> body_;
   int vertex_count_ = 0;
+  int rest_inside_ = 0;
 };
 
 } // namespace tactile

@@ -28,6 +28,7 @@
 
 #include <array>
 #include <cstdint>
+#include <optional>
 #include <span>
 #include <vector>
 
@@ -87,9 +88,20 @@ public:
     PenetrationWeighting weighting; ///< geodesic weights on/off and strength
     GeodesicTableOptions geodesic;  ///< landmark count for the table
   };
+  /// Which colliding pairs count, beyond "not sharing a vertex" (default: every pair).
+  struct PairRule {
+    std::vector<int> triangle_groups;  ///< one group per triangle, or empty (all in group 0)
+    std::optional<GroupFilter> filter; ///< group pairs tested (default: all)
+    /// Drop the pairs that already intersect in the reference mesh (under the filter): they are
+    /// not penetrations a motion causes (overlapping mesh pieces, clothing).
+    bool ignore_reference_intersections = false;
+  };
   /// Precomputes the collision detector and (when weighting needs it) the geodesic table on the
   /// reference mesh. Throws tactile::Error on bad input or settings.
   PenetrationEnergy(const Mesh& reference, const Settings& settings,
+                    const ProgressFn& progress = {});
+  /// Same, with a pair rule (see PairRule; CollisionDetector's constructor checks the groups).
+  PenetrationEnergy(const Mesh& reference, const Settings& settings, PairRule rule,
                     const ProgressFn& progress = {});
 
   /// Result of one frame.
@@ -109,6 +121,8 @@ public:
   const Settings& settings() const { return settings_; }
   const GeodesicTable& geodesic() const { return table_; }
   CollisionDetector& detector() { return detector_; }
+  /// Pairs intersecting in the reference mesh that evaluate() drops (0 unless the rule asks).
+  int reference_intersection_count() const { return int(reference_pairs_.size()); }
 
 private:
   Settings settings_;
@@ -116,6 +130,8 @@ private:
   std::vector<std::array<uint32_t, 3>> triangles_;
   CollisionDetector detector_;
   GeodesicTable table_;
+  std::vector<TrianglePair> reference_pairs_; ///< sorted
+  std::vector<TrianglePair> kept_;            ///< scratch
 };
 
 } // namespace tactile

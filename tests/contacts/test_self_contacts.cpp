@@ -152,7 +152,7 @@ TEST_CASE("self-contacts: separated hand gives no contact", "[contacts]") {
   SelfContactDetector det(s.c, s.rig);
   auto pos = s.c.mesh.positions;
   CHECK(det.candidates(pos, zeros(s.c)).empty());
-  // 1.5 cm: beyond the 1 cm proximity radius.
+  // 1.5 cm: beyond the 0.3 cm proximity radius.
   BoxScene s2 = box_scene(0.015f);
   SelfContactDetector det2(s2.c, s2.rig);
   CHECK(det2.candidates(s2.c.mesh.positions, zeros(s2.c)).empty());
@@ -175,7 +175,7 @@ TEST_CASE("self-contacts: a hand resting 1 mm off the torso is a proximity conta
 
 TEST_CASE("self-contacts: between touch and proximity distance the velocities decide",
           "[contacts]") {
-  BoxScene s = box_scene(0.006f); // 6 mm: a candidate, not touching
+  BoxScene s = box_scene(0.0025f); // 2.5 mm: a candidate (< 3 mm), not touching (> 2 mm)
   SelfContactDetector det(s.c, s.rig);
   auto pos = s.c.mesh.positions;
   auto vel = zeros(s.c);

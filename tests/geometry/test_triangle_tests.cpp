@@ -138,3 +138,126 @@ TEST_CASE("triangle_distance: known gaps and sampled minimum", "[geometry]") {
     CHECK(dist <= sampled + 1e-5f);
   }
 }
+
+// Reported by the contacts helper: two triangles of a planar quad column (a cylinder mesh), in
+// one plane, 1.4 cm apart across a parallel strip. The six float points lie exactly on two
+// lines parallel to y, hence exactly in one plane, but the double orientation predicates of
+// those points are rounding noise.
+TEST_CASE("triangles_intersect: coplanar separated triangles of a quad strip", "[geometry]") {
+  const Vec3 a0(-0.07f, 1.03775f, 0.121244f), a1(1.66948e-09f, 1.03775f, 0.14f),
+      a2(1.66948e-09f, 1.052f, 0.14f);
+  const Vec3 b0(-0.07f, 1.052f, 0.121244f), b1(1.66948e-09f, 1.06625f, 0.14f),
+      b2(-0.07f, 1.06625f, 0.121244f);
+  CHECK_FALSE(triangles_intersect(a0, a1, a2, b0, b1, b2));
+  CHECK_FALSE(triangles_intersect(b0, b1, b2, a0, a1, a2));
+  CHECK(triangle_distance(a0, a1, a2, b0, b1, b2) ==
+        Approx(0.0142f * 0.07f / std::hypot(0.07f, 0.0142f)).epsilon(0.05));
+  // The quad's own two triangles (sharing an edge) do meet.
+  CHECK(triangles_intersect(a0, a1, a2, a0, a2, b0));
+}
+
+// Coplanar pairs in random tilted planes: points a u + b v + o with float rounding (so the
+// predicates see noise, as on a real mesh); separated pairs (decided exactly in (a, b)
+// coordinates, kept when not within 1e-4 of touching) must never be reported as intersecting.
+TEST_CASE("triangles_intersect: coplanar pairs in tilted planes", "[geometry]") {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<float> u(-1, 1);
+  auto in2d = [](const std::array<Eigen::Vector2d, 3>& a, const std::array<Eigen::Vector2d, 3>& b,
+                 double& margin) {
+    // Separating axis in 2D over the six edge normals: the largest gap (negative: overlap).
+    double best = -1e300;
+    for (int t = 0; t < 2; ++t) {
+      const auto& P = t ? b : a;
+      for (int i = 0; i < 3; ++i) {
+        Eigen::Vector2d e = P[(i + 1) % 3] - P[i], n(-e.y(), e.x());
+        n.normalize();
+        double amin = 1e300, amax = -1e300, bmin = 1e300, bmax = -1e300;
+        for (int k = 0; k < 3; ++k) {
+          amin = std::min(amin, n.dot(a[k])), amax = std::max(amax, n.dot(a[k]));
+          bmin = std::min(bmin, n.dot(b[k])), bmax = std::max(bmax, n.dot(b[k]));
+        }
+        best = std::max(best, std::max(bmin - amax, amin - bmax));
+      }
+    }
+    margin = std::abs(best);
+    return best < 0;
+  };
+  int tested = 0, hits = 0;
+  for (int k = 0; k < 20000; ++k) {
+    Eigen::Vector3d uu(u(rng), u(rng), u(rng)), vv(u(rng), u(rng), u(rng)),
+        o(u(rng), u(rng), u(rng));
+    uu.normalize();
+    vv = (vv - vv.dot(uu) * uu).normalized();
+    std::array<Eigen::Vector2d, 3> a2, b2;
+    for (auto& p : a2)
+      p = Eigen::Vector2d(u(rng), u(rng)) * 0.1;
+    const Eigen::Vector2d shift(u(rng) * 0.2, u(rng) * 0.2);
+    for (auto& p : b2)
+      p = Eigen::Vector2d(u(rng), u(rng)) * 0.1 + shift;
+    double margin = 0;
+    const bool want = in2d(a2, b2, margin);
+    if (margin < 1e-4) continue;
+    std::array<Vec3, 3> a, b;
+    for (int i = 0; i < 3; ++i) {
+      a[i] = (o + a2[i].x() * uu + a2[i].y() * vv).cast<float>();
+      b[i] = (o + b2[i].x() * uu + b2[i].y() * vv).cast<float>();
+    }
+    INFO("case " << k);
+    // Float rounding moves the points off the plane by ~1e-8: overlapping pairs are then
+    // nanometres apart or crossing, so either answer is exact; they must be that close.
+    if (want)
+      REQUIRE(triangle_distance(a[0], a[1], a[2], b[0], b[1], b[2]) < 1e-6f);
+    else
+      REQUIRE_FALSE(tri_tri(a, b));
+    REQUIRE(tri_tri(b, a) == tri_tri(a, b));
+    ++tested;
+    hits += want;
+  }
+  CHECK(tested > 15000);
+  CHECK(hits > tested / 20);
+  CHECK(hits < tested * 19 / 20);
+}
+
+// Cylinders of straight quad columns (every column is planar), tilted and moved: every pair of
+// triangles that share no vertex is intersecting exactly when their distance is zero (up to the
+// float rounding of the points, 1e-6 here).
+TEST_CASE("triangles_intersect: planar quad columns of tilted cylinders", "[geometry]") {
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<float> u(-1, 1);
+  int coplanar_pairs = 0;
+  for (int trial = 0; trial < 6; ++trial) {
+    const int rings = 6, seg = 10;
+    const float r = 0.04f + 0.03f * u(rng), len = 0.3f;
+    const Eigen::Quaternionf q = Eigen::Quaternionf(u(rng), u(rng), u(rng), u(rng)).normalized();
+    const Vec3 o(u(rng), 1.0f + u(rng), u(rng));
+    std::vector<Vec3> p;
+    for (int i = 0; i < rings; ++i)
+      for (int k = 0; k < seg; ++k) {
+        const float a = 2.0f * float(M_PI) * k / seg;
+        p.push_back(q * Vec3(r * std::cos(a), len * i / (rings - 1), r * std::sin(a)) + o);
+      }
+    std::vector<std::array<int, 3>> t;
+    for (int i = 0; i + 1 < rings; ++i)
+      for (int k = 0; k < seg; ++k) {
+        int a = i * seg + k, b = i * seg + (k + 1) % seg;
+        t.push_back({a, b, b + seg});
+        t.push_back({a, b + seg, a + seg});
+      }
+    for (size_t i = 0; i < t.size(); ++i)
+      for (size_t j = i + 1; j < t.size(); ++j) {
+        bool shared = false;
+        for (int x : t[i])
+          for (int y : t[j])
+            shared = shared || x == y;
+        if (shared) continue;
+        const auto &A = t[i], &B = t[j];
+        const float d = triangle_distance(p[A[0]], p[A[1]], p[A[2]], p[B[0]], p[B[1]], p[B[2]]);
+        const bool hit = triangles_intersect(p[A[0]], p[A[1]], p[A[2]], p[B[0]], p[B[1]], p[B[2]]);
+        INFO("trial " << trial << " pair " << i << " " << j << " distance " << d);
+        CHECK_FALSE(hit);
+        CHECK(d > 1e-3f);
+        coplanar_pairs += (i / 2) % seg == (j / 2) % seg;
+      }
+  }
+  CHECK(coplanar_pairs > 100);
+}

@@ -6,6 +6,9 @@
 
 #include "engine/core/error.h"
 #include "engine/core/kinematics.h"
+#include "engine/humanoid/humanoid.h"
+#include "engine/io/io.h"
+#include "retarget/metrics/penetration_pairs.h"
 
 #include <catch2/catch.hpp>
 
@@ -216,4 +219,71 @@ TEST_CASE("penetration rate: zero at rest, counts limb vertices behind the body"
   double r = rate.rate(pos, mesh.normals);
   CHECK(r > 0.0);
   CHECK(r <= double(moved) / rate.counted_limb_vertices() + 1e-9);
+}
+
+TEST_CASE("penetration pairs: bone hops and owners on the test body", "[metrics]") {
+  CylinderBody b = make_cylinder_body(BodyShape{});
+  const CanonRig rig = build_canon_rig(b.character, b.map);
+  const auto h = canonical_bone_hops(rig);
+  CHECK(h[ci(Canon::LeftArm)][ci(Canon::LeftArm)] == 0);
+  CHECK(h[ci(Canon::LeftArm)][ci(Canon::LeftForeArm)] == 1);
+  CHECK(h[ci(Canon::LeftArm)][ci(Canon::Spine2)] == 2); // via the shoulder
+  CHECK(h[ci(Canon::LeftUpLeg)][ci(Canon::RightUpLeg)] == 2);
+  CHECK(h[ci(Canon::LeftHand)][ci(Canon::RightHand)] == 8);
+  CHECK(h[ci(Canon::Head)][ci(Canon::Hips)] == 5);
+  const auto owner = dominant_triangle_owners(rig, b.character.mesh.triangles);
+  // Every cylinder's triangles belong to the cylinder's joint (its main weight is >= 0.6).
+  for (size_t t = 0; t < owner.size(); ++t)
+    CHECK(owner[t] == b.parts[size_t(b.params[b.character.mesh.triangles[t][0]].part)].joint);
+  // Without the spine joints the hops contract: LeftArm to Hips is then 2 (shoulder, hips).
+  CanonRig sparse = rig;
+  sparse.present[ci(Canon::Spine)] = sparse.present[ci(Canon::Spine1)] =
+      sparse.present[ci(Canon::Spine2)] = false;
+  CHECK(canonical_bone_hops(sparse)[ci(Canon::LeftArm)][ci(Canon::Hips)] == 2);
+  CHECK(canonical_bone_hops(sparse)[ci(Canon::Spine1)][ci(Canon::Hips)] == 0);
+  CHECK_THROWS_AS(motion_penetration_rule(rig, b.character.mesh.triangles, -2), Error);
+}
+
+// KayKit Barbarian is made of separate overlapping pieces (arms and legs sunk into the body,
+// the hat into the head): in its bind pose thousands of triangle pairs intersect. A motion that
+// adds nothing must measure 0; an arm swung through the body must not.
+TEST_CASE("metrics: overlapping pieces of a shared character are not penetration", "[metrics]") {
+  REQUIRE_SHARED_DATA();
+  const Character c =
+      load_asset(data_path("characters/kaykit_adventurers/Barbarian.glb")).character;
+  const Motion rest = Motion::rest_pose(c.skeleton, 6, 30.0f);
+  MetricsSettings on = fast();
+  Metrics m = compute_metrics(c, rest, c, rest, on);
+  CHECK(m.penetration == 0.0);
+  CHECK(m.penetration_rate == 0.0);
+  // The old measure (every pair, bind-pose intersections included) is far from 0.
+  MetricsSettings off = fast();
+  off.ignore_rest_intersections = false;
+  off.skip_adjacent_hops = -1;
+  Metrics all = compute_metrics(c, rest, c, rest, off);
+  INFO("bind pose, every pair: penetration " << all.penetration << ", rate "
+                                             << all.penetration_rate);
+  CHECK(all.penetration > 1.0);
+
+  // The left upper arm turned 180 degrees about +Y (in world space) from frame 3: the arm
+  // points through the chest.
+  const HumanoidMap map = map_humanoid(c.skeleton);
+  const int arm = map[Canon::LeftArm];
+  REQUIRE(arm >= 0);
+  const auto world = c.skeleton.rest_world();
+  const int parent = c.skeleton.parents[size_t(arm)];
+  const Quat pw(world[size_t(parent)].block<3, 3>(0, 0).normalized());
+  Motion swung = rest;
+  const Quat turn(Eigen::AngleAxisf(float(M_PI), Vec3::UnitY()));
+  for (int f = 3; f < swung.frames; ++f)
+    swung.rotation(f, arm) =
+        (pw.inverse() * turn * pw * c.skeleton.rest[size_t(arm)].rotation).normalized();
+  Metrics sw = compute_metrics(c, rest, c, swung, on);
+  INFO("arm through the body: penetration per frame " << sw.penetration_per_frame[0] << " "
+                                                      << sw.penetration_per_frame[5] << ", rate "
+                                                      << sw.penetration_rate_per_frame[5]);
+  CHECK(sw.penetration_per_frame[0] == 0.0);
+  CHECK(sw.penetration_per_frame[5] > 0.0);
+  CHECK(sw.penetration_rate_per_frame[0] == 0.0);
+  CHECK(sw.penetration_rate_per_frame[5] > 0.0);
 }
