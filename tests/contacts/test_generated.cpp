@@ -2,6 +2,7 @@
 // self-contacts and foot contacts found in every authored motion compared with its annotation,
 // and the correspondence between generated characters of different shapes.
 #include "engine/core/kinematics.h"
+#include "engine/generator/body_plan.h"
 #include "engine/generator/character.h"
 #include "engine/generator/motions.h"
 #include "engine/humanoid/humanoid.h"
@@ -12,104 +13,160 @@
 
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cstdio>
 #include <map>
+#include <numeric>
 #include <set>
 
 using namespace tactile;
 
 namespace {
 
-// The generator lays every body out on the same canonical skeleton (T-pose, facing +Z), so a
-// bone-parametric correspondence is well defined: a vertex is described by its dominant
-// canonical joint c, its position t along the bone c -> chain child (in bone lengths) and the
-// direction of its offset around the bone (for bones without a child: the direction from the
-// joint). The reference match of a source vertex is the target vertex of the same dominant joint
-// with the closest (t, direction). This is independent of the feature the correspondence uses
-// (absolute offsets divided by the height): bone lengths and girths differ between the shapes.
-int chain_child(int c) {
-  if (c == ci(Canon::Hips)) return ci(Canon::Spine);
-  if (c == ci(Canon::Spine2)) return ci(Canon::Neck);
-  for (int k = 0; k < kCanonCount; ++k)
-    if (kCanonParent[k] == c) return k;
-  return -1;
-}
-
-struct BoneParam {
-  int joint = 0;
+// The generator's own parametric correspondence, from the body plan (engine/generator/
+// body_plan.h, implicit.h). Every canonical plan has the same primitives in the same order
+// (round cones and ellipsoids owned by joints), only their sizes and places change with the
+// parameters, and the remeshed skin lies on the plan's field (then shifted onto the floor). A
+// surface point x is described by its dominant primitive i (BodyField::dominant_primitive), its
+// normalised position t along i's axis segment p -> q, and its direction around the axis in a
+// frame (d = axis, e1 = forward +Z (or up +Y for a near-Z axis) made perpendicular, e2 = d x e1);
+// beyond the ends (caps, t < 0 or t > 1) the direction from the end point. An ellipsoid's point
+// is its direction from the centre in ellipsoidal coordinates (the unit-sphere direction the
+// ellipsoid maps; its longest axis may change between shapes). The match on another plan: the
+// first surface point along the same direction from the same place of the same primitive there
+// (a ray march on that plan's field, then bisection).
+struct PlanParam {
+  int primitive = -1;
   float t = 0;
-  Vec3 dir = Vec3::Zero();
+  Vec3 dir = Vec3::Zero(); ///< in (d, e1, e2) coordinates
 };
 
-std::vector<BoneParam> bone_params(const CanonRig& r) {
-  const auto w = canonical_weights(r);
-  const auto pos = aligned_rest_positions(r);
-  std::vector<BoneParam> out(pos.size());
-  for (size_t v = 0; v < pos.size(); ++v) {
-    int g = 0;
-    for (int c = 1; c < kCanonCount; ++c)
-      if (w[v][c] > w[v][g]) g = c;
-    const Vec3 x = pos[v] - r.rest_pos[g];
-    BoneParam p;
-    p.joint = g;
-    const int ch = chain_child(g);
-    if (ch >= 0) {
-      Vec3 d = r.rest_pos[ch] - r.rest_pos[g];
-      const float len = d.norm();
-      d /= len;
-      p.t = x.dot(d) / len;
-      p.dir = (x - x.dot(d) * d).normalized();
-    } else {
-      p.dir = x.normalized();
-    }
-    out[v] = p;
+struct AxisFrame {
+  Vec3 p, d, e1, e2;
+  float len = 0;
+};
+
+AxisFrame axis_frame(const gen::Primitive& pr) {
+  AxisFrame f;
+  Vec3 q;
+  pr.axis_segment(f.p, q);
+  f.len = (q - f.p).norm();
+  f.d = (q - f.p) / f.len;
+  const Vec3 ref = std::abs(f.d.z()) > 0.9f ? Vec3::UnitY() : Vec3::UnitZ();
+  f.e1 = (ref - ref.dot(f.d) * f.d).normalized();
+  f.e2 = f.d.cross(f.e1);
+  return f;
+}
+
+PlanParam plan_param(const gen::BodyField& field, const Vec3& x) {
+  PlanParam out;
+  out.primitive = field.dominant_primitive(x);
+  const gen::Primitive& pr = field.primitives[size_t(out.primitive)];
+  if (pr.kind == gen::Primitive::Kind::Ellipsoid) {
+    // Ellipsoidal coordinates: the direction in the unit sphere the ellipsoid is mapped from.
+    out.dir = (pr.axes.transpose() * (x - pr.center)).cwiseQuotient(pr.radii).normalized();
+    return out;
   }
+  const AxisFrame f = axis_frame(pr);
+  const float s = (x - f.p).dot(f.d);
+  out.t = s / f.len;
+  const Vec3 o = f.p + std::clamp(out.t, 0.0f, 1.0f) * f.len * f.d;
+  Vec3 dir = x - o;
+  if (out.t >= 0 && out.t <= 1) dir -= dir.dot(f.d) * f.d;
+  dir.normalize();
+  out.dir = Vec3(dir.dot(f.d), dir.dot(f.e1), dir.dot(f.e2));
   return out;
+}
+
+Vec3 plan_point(const gen::BodyField& field, const PlanParam& pp) {
+  const gen::Primitive& pr = field.primitives[size_t(pp.primitive)];
+  Vec3 o, dir;
+  if (pr.kind == gen::Primitive::Kind::Ellipsoid) {
+    o = pr.center;
+    dir = (pr.axes * pp.dir.cwiseProduct(pr.radii)).normalized();
+  } else {
+    const AxisFrame f = axis_frame(pr);
+    o = f.p + std::clamp(pp.t, 0.0f, 1.0f) * f.len * f.d;
+    dir = pp.dir.x() * f.d + pp.dir.y() * f.e1 + pp.dir.z() * f.e2;
+  }
+  float lo = 0, hi = 0;
+  while (field.value(o + hi * dir) < 0 && hi < 1.0f)
+    lo = hi, hi += 0.002f;
+  for (int k = 0; k < 30; ++k) {
+    const float mid = 0.5f * (lo + hi);
+    (field.value(o + mid * dir) < 0 ? lo : hi) = mid;
+  }
+  return o + 0.5f * (lo + hi) * dir;
+}
+
+struct Generated {
+  gen::BodyPlan plan;
+  Character c;
+  Vec3 shift = Vec3::Zero(); ///< character = plan + shift (onto the floor)
+  std::vector<int> segment;  ///< per primitive, its segment
+};
+
+Generated generated(const std::string& preset, int vertices) {
+  Generated g;
+  gen::CharacterOptions o;
+  o.vertices = vertices;
+  g.plan = gen::plan_canonical_body(gen::body_preset(preset), o.fingers);
+  g.c = gen::make_character(gen::body_preset(preset), o);
+  g.shift = g.c.skeleton.rest[0].translation - g.plan.skeleton.rest[0].translation;
+  g.segment.assign(g.plan.field.primitives.size(), -1);
+  for (size_t s = 0; s < g.plan.field.segments.size(); ++s)
+    for (int p : g.plan.field.segments[s].primitives)
+      g.segment[size_t(p)] = int(s);
+  return g;
 }
 
 } // namespace
 
-TEST_CASE("correspondence on generated characters: same part, near the bone-parametric match",
+// The feature correspondence (correspondence.h) between generated characters of different
+// shape, against the body plan's parametric correspondence: the share of source vertices that
+// land on the same body part (plan segment; and the same vertex group) and the distance from
+// the matched target vertex to the parametric match. Printed per pair.
+TEST_CASE("correspondence on generated characters: same part, near the parametric match",
           "[contacts]") {
-  gen::CharacterOptions o;
-  o.vertices = 3000;
-  const Character a = gen::make_character(gen::body_preset("average"), o);
+  const int n = 3000;
+  const Generated a = generated("average", n);
   for (const char* preset : {"bulky", "long-arms"}) {
     INFO(preset);
-    const Character b = gen::make_character(gen::body_preset(preset), o);
-    const CanonRig ra = build_canon_rig(a, map_humanoid(a.skeleton));
-    const CanonRig rb = build_canon_rig(b, map_humanoid(b.skeleton));
+    const Generated b = generated(preset, n);
+    REQUIRE(a.plan.field.primitives.size() == b.plan.field.primitives.size());
+    for (size_t i = 0; i < a.plan.field.primitives.size(); ++i)
+      REQUIRE(a.plan.field.primitives[i].joint == b.plan.field.primitives[i].joint);
+    const CanonRig ra = build_canon_rig(a.c, map_humanoid(a.c.skeleton));
+    const CanonRig rb = build_canon_rig(b.c, map_humanoid(b.c.skeleton));
     const auto corr = compute_correspondence(ra, rb);
-    const auto pa = bone_params(ra), pb = bone_params(rb);
-    const VertexGroups ga = build_vertex_groups(ra, a.mesh.triangles);
-    const VertexGroups gb = build_vertex_groups(rb, b.mesh.triangles);
-    double sum = 0;
-    int same_part = 0, grouped = 0, same_group = 0;
-    for (size_t i = 0; i < corr.size(); ++i) {
-      int best = -1;
-      double bd = 1e30;
-      for (size_t j = 0; j < pb.size(); ++j) {
-        if (pb[j].joint != pa[i].joint) continue;
-        const double d =
-            4.0 * (pa[i].t - pb[j].t) * (pa[i].t - pb[j].t) + (pa[i].dir - pb[j].dir).squaredNorm();
-        if (d < bd) {
-          bd = d;
-          best = int(j);
-        }
-      }
-      REQUIRE(best >= 0);
-      sum += (b.mesh.positions[corr[i]] - b.mesh.positions[best]).norm();
-      same_part += pb[corr[i]].joint == pa[i].joint;
-      if (ga.vertex_group[i] >= 0) {
+    REQUIRE(corr.size() == size_t(n));
+    const VertexGroups ga = build_vertex_groups(ra, a.c.mesh.triangles);
+    const VertexGroups gb = build_vertex_groups(rb, b.c.mesh.triangles);
+    std::vector<double> dist;
+    int same_segment = 0, grouped = 0, same_group = 0;
+    for (int v = 0; v < n; ++v) {
+      const Vec3 xa = a.c.mesh.positions[size_t(v)] - a.shift;
+      const PlanParam pa = plan_param(a.plan.field, xa);
+      const Vec3 match = plan_point(b.plan.field, pa) + b.shift;
+      const Vec3 xb = b.c.mesh.positions[corr[size_t(v)]];
+      dist.push_back((xb - match).norm());
+      const int sb = b.segment[size_t(plan_param(b.plan.field, xb - b.shift).primitive)];
+      same_segment += sb == a.segment[size_t(pa.primitive)];
+      if (ga.vertex_group[size_t(v)] >= 0) {
         ++grouped;
-        same_group += gb.vertex_group[corr[i]] == ga.vertex_group[i];
+        same_group += gb.vertex_group[corr[size_t(v)]] == ga.vertex_group[size_t(v)];
       }
     }
-    const double mean = sum / corr.size();
-    const double part = double(same_part) / corr.size();
-    const double group = double(same_group) / grouped;
-    INFO("mean " << mean << " m, same dominant joint " << part << ", same group " << group);
-    CHECK(part >= 0.98);
+    std::vector<double> sorted = dist;
+    std::sort(sorted.begin(), sorted.end());
+    const double mean = std::accumulate(dist.begin(), dist.end(), 0.0) / n;
+    const double median = sorted[size_t(n / 2)], p90 = sorted[size_t(n * 9 / 10)];
+    const double part = double(same_segment) / n, group = double(same_group) / grouped;
+    std::printf("correspondence average -> %-9s %d vertices: same segment %.3f, same group %.3f, "
+                "distance to the parametric match mean %.4f m, median %.4f, p90 %.4f, max %.4f\n",
+                preset, n, part, group, mean, median, p90, sorted.back());
+    INFO("same segment " << part << ", same group " << group << ", mean " << mean << " m");
+    CHECK(part >= 0.95);
     CHECK(group >= 0.97);
     CHECK(mean < 0.03);
   }
