@@ -36,6 +36,7 @@ if(TACTILE_WITH_TORCH)
   tactile_test(torch tactile_torch tactile_generator tactile_io tactile_core)
 endif()
 tactile_test(pipeline tactile_retarget tactile_generator tactile_io tactile_core)
+tactile_test(viewer tactile_viewer tactile_render tactile_generator tactile_io tactile_core)
 # CLI tests run the built tactile binary (they need it built first).
 tactile_test(app tactile_core nlohmann_json::nlohmann_json)
 if(TARGET test_app)

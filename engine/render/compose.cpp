@@ -255,6 +255,18 @@ void Composer::set_mesh_ids(const std::vector<int>& ids) {
     tracks_[i].mesh = ids[i];
 }
 
+void Composer::update_track(int i, std::shared_ptr<const Motion> motion,
+                            std::vector<FrameOverlay> overlays) {
+  if (i < 0 || i >= int(tracks_.size())) return;
+  Track& t = tracks_[size_t(i)];
+  if (motion && motion->joints != t.character->skeleton.size())
+    throw Error(file_of(*t.character),
+                "motion '" + motion->name + "' has " + std::to_string(motion->joints) +
+                    " joints, the skeleton " + std::to_string(t.character->skeleton.size()));
+  t.motion = std::move(motion);
+  t.overlays = std::move(overlays);
+}
+
 Scene Composer::frame(int i) const {
   i = std::clamp(i, 0, frames_ - 1);
   double turns = frames_ > 1 ? double(i) / double(frames_) : 0.0;

@@ -81,6 +81,13 @@ public:
   const std::vector<Track>& tracks() const { return tracks_; }
   /// Renderer ids are set after construction: track i gets mesh id ids[i].
   void set_mesh_ids(const std::vector<int>& ids);
+  /// Changes which overlays are drawn (the viewer's toggles); layout and cameras are kept.
+  void set_overlays(const OverlayFlags& flags) { options_.overlays = flags; }
+  /// Replaces track i's motion and overlays (e.g. one re-solved frame) keeping the layout,
+  /// bounds and cameras. The motion must have the skeleton's joint count (tactile::Error
+  /// otherwise); an index out of range is ignored.
+  void update_track(int i, std::shared_ptr<const Motion> motion,
+                    std::vector<FrameOverlay> overlays);
   const std::vector<Cell>& cells() const { return cells_; }
   /// Placement offset of track i (added to its world positions).
   glm::vec3 offset(int track) const { return offsets_[size_t(track)]; }

@@ -1,1 +1,0 @@
-// viewer module (implementation files live beside this one).

@@ -1,0 +1,70 @@
+// Internal to the viewer (viewer_app.cpp and panels.cpp): the state of one viewer window and
+// the actions the panels call. Not a public interface.
+#pragma once
+
+#include "app/viewer/playback.h"
+#include "app/viewer/viewer_app.h"
+#include "engine/render/compose.h"
+#include "engine/render/renderer.h"
+
+#include <chrono>
+#include <deque>
+#include <optional>
+
+struct GLFWwindow;
+
+namespace tactile::viewer {
+
+struct ViewerState {
+  ViewerOptions options;
+  ViewerHooks hooks;
+  ViewerPrefs prefs;
+  GLFWwindow* window = nullptr;
+  bool imgui_ready = false;
+  std::unique_ptr<render::Renderer> renderer;
+  std::unique_ptr<Session> session;
+
+  RetargetSettings settings; ///< what the sliders edit
+  bool live = false;
+  std::optional<SceneState> scene; ///< what is shown
+  std::unique_ptr<render::Composer> composer;
+  std::vector<int> mesh_ids;
+  render::OrbitCamera camera;
+  bool camera_framed = false;
+  Playback playback;
+
+  // Layout of the frame (pixels): panels on the left, right and bottom, the 3D view between.
+  int fb_width = 0, fb_height = 0;
+  int left_px = 0, right_px = 0, bottom_px = 0;
+  int view_x = 0, view_y = 0, view_w = 1, view_h = 1;
+
+  // Text fields.
+  std::string source_path, motion_path, clip, targets_text;
+  std::string export_path = "retargeted.glb", screenshot_path = "tactile-view.png";
+  int export_target = 0;
+  int plot_target = 0;
+  std::string dropped; ///< a dropped or recent file waiting for "use as ..."
+
+  std::deque<Message> log;         ///< newest last, a few dozen kept
+  std::vector<std::string> errors; ///< shown in the error window until dismissed
+  bool had_error = false;
+  std::string pending_screenshot; ///< written after the next frame is drawn
+  std::chrono::steady_clock::time_point last_frame = std::chrono::steady_clock::now();
+  double frame_ms = 0;
+  int ready_frames = 0; ///< frames drawn since the worker went idle with a scene (batch mode)
+
+  // Actions (viewer_app.cpp).
+  void open(const OpenRequest& r);
+  void open_from_fields();
+  void retarget();
+  void settings_changed();
+  void overlays_changed();
+  void frame_all();
+  void export_result();
+  void note(Message::Kind kind, const std::string& text);
+};
+
+/// Draws every ImGui panel of the viewer (panels.cpp).
+void draw_panels(ViewerState& s);
+
+} // namespace tactile::viewer
