@@ -34,6 +34,7 @@ tactile_test(contacts tactile_contacts tactile_generator tactile_io tactile_core
 tactile_test(metrics tactile_metrics tactile_generator tactile_io tactile_core)
 if(TACTILE_WITH_TORCH)
   tactile_test(torch tactile_torch tactile_generator tactile_io tactile_core)
+  tactile_test(network tactile_torch tactile_generator tactile_io tactile_core)
 endif()
 tactile_test(pipeline tactile_retarget tactile_generator tactile_io tactile_core)
 tactile_test(viewer tactile_viewer tactile_render tactile_generator tactile_io tactile_core)

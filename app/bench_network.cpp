@@ -1,0 +1,133 @@
+// `tactile bench network`: frames/s of the network methods on a 10k-vertex target (a generated
+// `average` source performing the generated hands-on-hips motion, onto a generated `bulky`
+// target, as `bench retarget`), with a breakdown of what ESO's time goes to: the plain decode,
+// ESO without E_int (no collision detection), ESO with one detection per frame, and the
+// default (re-detection every 10 steps).
+#include "app/bench.h"
+#include "engine/core/files.h"
+#include "engine/generator/body_params.h"
+#include "engine/generator/character.h"
+#include "engine/generator/motions.h"
+#include "retarget/pipeline/retargeter.h"
+#include "retarget/torch/network.h"
+
+#include <chrono>
+#include <filesystem>
+
+namespace tactile::bench {
+namespace {
+
+void bench_network(const Options& o, Report& r) {
+  gen::CharacterOptions co;
+  co.vertices = o.quick ? 4000 : 10000;
+  Character source = gen::make_character(gen::body_preset("average"), co);
+  source.source_path = "generated average";
+  Character target = gen::make_character(gen::body_preset("bulky"), co);
+  target.source_path = "generated bulky";
+  Motion motion = gen::make_motion(source, "hands-on-hips").motion;
+  const int frames = o.quick ? 20 : motion.frames;
+  r.note("source: generated average, " + std::to_string(source.mesh.vertex_count()) +
+         " vertices, motion hands-on-hips, " + std::to_string(frames) + " frames");
+  r.note("target: generated bulky, " + std::to_string(target.mesh.vertex_count()) + " vertices");
+
+  std::string weights = default_network_weights();
+  std::string temp;
+  if (!std::filesystem::exists(weights)) {
+    temp = (std::filesystem::temp_directory_path() / "tactile-bench-network.bin").string();
+    write_initial_network(temp, NetworkArchitecture{}, 1);
+    weights = temp;
+    r.note("no bundled weights: untrained weights of the default architecture (same cost)");
+  }
+  NetworkInfo info = read_network_info(weights);
+  r.note("network: " + info.architecture.describe() + ", " + std::to_string(info.parameters) +
+         " parameters");
+
+  Retargeter rt(source, motion, target);
+  std::vector<FrameInputs> in;
+  std::vector<SourceFrame> sf = source_frames(rt.source_rig(), rt.target_rig(), rt.source_poses());
+  for (int t = 0; t < frames; ++t) {
+    FrameInputs fi;
+    fi.source = sf[t];
+    for (const auto& p : rt.target_pairs()[t])
+      fi.contacts.emplace_back(p.a, p.b);
+    for (int j = 0; j < 4; ++j)
+      fi.foot_contact[j] = rt.contacts().feet.flags[t][j] != 0;
+    in.push_back(fi);
+  }
+
+  auto fps_of = [&](NetworkRetargeter& net, const RetargetSettings& s, int runs) {
+    std::vector<double> fps;
+    for (int i = 0; i < std::max(1, runs); ++i) {
+      auto t0 = std::chrono::steady_clock::now();
+      net.run(rt.source_poses(), in, motion.fps, s);
+      double sec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      fps.push_back(frames / sec);
+    }
+    return median(fps);
+  };
+  double load_ms = 0;
+  std::unique_ptr<NetworkRetargeter> net;
+  load_ms = median_ms(1, [&] {
+    net = std::make_unique<NetworkRetargeter>(weights, rt.source_rig(), target, rt.target_rig());
+  });
+  r.add("setup_ms", load_ms, "ms", "load the weights, PointNet code of the target, detector");
+
+  RetargetSettings s;
+  s.method = Method::Network;
+  r.add("network_fps", fps_of(*net, s, o.runs), "frames/s", "network (plain decode)");
+  s.method = Method::NetworkIk;
+  r.add("network_ik_fps", fps_of(*net, s, o.runs), "frames/s", "network + SAN foot IK");
+
+  s.method = Method::NetworkEso;
+  s.iterations = 30;
+  const int eso_runs = std::max(1, o.runs / 2);
+  // The geodesic table is built on first use: do it outside the timing.
+  net->run(rt.source_poses(), std::vector<FrameInputs>(in.begin(), in.begin() + 1), motion.fps, s);
+  r.add("network_eso_fps", fps_of(*net, s, eso_runs), "frames/s",
+        "network+eso, N = 30, collisions re-detected every 10 steps (default)");
+  {
+    EsoOptions eo;
+    eo.redetect_every = 0;
+    NetworkRetargeter once(weights, rt.source_rig(), target, rt.target_rig(), nullptr, eo);
+    once.run(rt.source_poses(), std::vector<FrameInputs>(in.begin(), in.begin() + 1), motion.fps,
+             s);
+    r.add("network_eso_detect_once_fps", fps_of(once, s, eso_runs), "frames/s",
+          "network+eso, N = 30, one collision detection per frame");
+  }
+  RetargetSettings no_int = s;
+  no_int.weights.beta = 0;
+  r.add("network_eso_no_int_fps", fps_of(*net, no_int, eso_runs), "frames/s",
+        "network+eso, N = 30, without E_int (no collision detection, contact vertices only)");
+  // What ESO achieves: mean E_full(t) of the plain decode and after the N steps (each frame's
+  // own collision pairs), online frame by frame, for both step rules at the default alpha.
+  for (EsoSolver solver : {EsoSolver::Adam, EsoSolver::GradientDescent}) {
+    EsoOptions eo;
+    eo.solver = solver;
+    NetworkRetargeter one(weights, rt.source_rig(), target, rt.target_rig(), nullptr, eo);
+    RetargetSettings es = s;
+    es.iterations = 30;
+    one.reset(motion.fps);
+    double before = 0, after = 0;
+    for (int t = 0; t < frames; ++t) {
+      one.step(rt.source_poses()[t], in[t], es, true);
+      before += one.last_eso_stats().energy_start;
+      after += one.last_eso_stats().energy_end;
+    }
+    const char* name = solver == EsoSolver::Adam ? "adam" : "gd";
+    r.add(std::string("eso_") + name + "_energy_before", before / frames, "E_full",
+          "mean E_full(t) of the plain decode (the first ESO evaluation)");
+    r.add(
+        std::string("eso_") + name + "_energy_after", after / frames, "E_full",
+        std::string("mean E_full(t) after 30 ESO steps, ") +
+            (solver == EsoSolver::Adam ? "Adam (default)" : "plain gradient descent (Eq. 10-11)") +
+            ", alpha " + std::to_string(es.step));
+  }
+  if (!temp.empty()) std::filesystem::remove(temp);
+}
+
+} // namespace
+
+TACTILE_BENCH_AREA("network", "frames/s of network and network+eso on a 10k-vertex target",
+                   bench_network);
+
+} // namespace tactile::bench

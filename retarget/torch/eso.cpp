@@ -1,0 +1,373 @@
+// NetworkRetargeter: plain decoding and encoder-space optimisation (ESO, paper Eq. 10-11).
+//
+// Per frame t with ESO: z = h_enc(t) and a root-velocity correction d (metres per frame,
+// starting at 0) are the variables; each of the N steps decodes frame t from the decoder state
+// of frame t-1 with input z, runs canonical FK and skins the vertices the active terms need,
+// evaluates E_full(t) (previous output frame fixed) and takes one step on z and d. Collision
+// pairs are detected on the detached pose (full mesh) every EsoOptions::redetect_every steps and
+// held fixed in between. The frame is then decoded from the final z, and that decode's decoder
+// state carries on to t+1.
+#include "engine/core/error.h"
+#include "engine/geometry/geodesic.h"
+#include "retarget/canon/foot_ik.h"
+#include "retarget/torch/network_collisions.h"
+#include "retarget/torch/network_model.h"
+
+#include <algorithm>
+#include <cmath>
+#include <optional>
+
+namespace tactile {
+
+using net::Tensor;
+
+namespace {
+
+bool needs_table(const EnergyWeights& w) {
+  return w.beta > 0 && w.geodesic && w.geodesic_strength > 0;
+}
+
+void check_options(const EsoOptions& o) {
+  if (o.redetect_every < 0) throw Error("ESO redetect_every must not be negative");
+  if (o.threads < 0) throw Error("ESO threads must not be negative");
+  if (!(o.root_step_scale > 0) || !std::isfinite(o.root_step_scale))
+    throw Error("ESO root_step_scale must be a positive number");
+}
+
+} // namespace
+
+struct NetworkRetargeter::Impl {
+  net::LoadedNetwork loaded;
+  net::RetargetNet model{nullptr};
+  EsoOptions options;
+  CanonRig source_rig, target_rig;
+  energy::TorchRig rig;
+  Mesh mesh;
+  std::optional<net::EnergyCollisions> collisions;
+  std::shared_ptr<const GeodesicTable> table;
+  Tensor condition; // [1, C]
+  EsoFrameStats stats;
+
+  // Online state.
+  bool started = false;
+  float fps = 30;
+  Tensor unit;                   // [1, 1] metres per frame of one velocity unit
+  Tensor enc_state;              // [layers, 1, H_enc]
+  std::vector<Tensor> dec_state; // decoder hidden after frame t-1
+  Tensor previous;               // [1, kPreviousFeatures] normalised previous-output input
+  Tensor prev_hips, prev_pos;    // [1, 3], [1, 22, 3] of frame t-1 (undefined at t = 0)
+  CanonPose prev_source;
+  int frame = 0;
+
+  // Scratch of the active set.
+  std::vector<int> vertex_slot, triangle_slot;
+  std::vector<TrianglePair> found;
+  std::vector<float> weights;
+
+  Impl(const std::string& path, const CanonRig& srig, const Character& target, const CanonRig& trig,
+       std::shared_ptr<const GeodesicTable> geo, const EsoOptions& o)
+      : options(o), source_rig(srig), target_rig(trig), table(std::move(geo)) {
+    check_options(options);
+    net::set_torch_threads(options.threads);
+    loaded = net::load_network(path.empty() ? default_network_weights() : path);
+    model = loaded.net;
+    if (!target.has_mesh())
+      throw Error(target.source_path,
+                  "the network needs a target mesh (its PointNet reads the vertices)");
+    if (int(trig.skin_joint.size()) != target.mesh.vertex_count())
+      throw Error(target.source_path, "canonical rig does not match the character's mesh");
+    if (table && table->vertex_count() != target.mesh.vertex_count())
+      throw Error(target.source_path, "geodesic table built on another mesh");
+    rig = energy::TorchRig::build(trig);
+    mesh = target.mesh;
+    collisions.emplace(target, trig);
+    vertex_slot.assign(mesh.vertex_count(), -1);
+    triangle_slot.assign(mesh.triangles.size(), -1);
+    torch::NoGradGuard ng;
+    condition = net::target_condition(model, trig, net::point_tensor(trig)).unsqueeze(0);
+  }
+
+  void reset(float f) {
+    if (!(f > 0) || !std::isfinite(f)) throw Error("network: frame rate must be positive");
+    fps = f;
+    unit = torch::full({1, 1}, net::velocity_unit(target_rig, fps));
+    enc_state = Tensor();
+    dec_state = model->initial_decoder_state(1);
+    previous = Tensor();
+    prev_hips = prev_pos = Tensor();
+    frame = 0;
+    started = true;
+  }
+
+  Tensor source_feature(const CanonPose& src) {
+    std::vector<CanonPose> two = {frame > 0 ? prev_source : src, src};
+    std::vector<float> f = net::source_features(source_rig, two, fps);
+    Tensor x = torch::from_blob(f.data() + net::kSourceFeatures, {1, 1, net::kSourceFeatures},
+                                torch::kFloat32)
+                   .clone();
+    return model->normalize_source(x);
+  }
+
+  // Collision detection on the detached pose and the active vertex subset (as FrameOptimizer).
+  struct Active {
+    energy::SkinRows rows;
+    energy::ContactPairs contacts;
+    energy::PenetrationPairs pen;
+    bool has_contacts = false, has_pen = false;
+  };
+  Active detect(const FrameInputs& in, const EnergyWeights& w, const Tensor& local,
+                const Tensor& hips) {
+    torch::NoGradGuard ng;
+    found.clear();
+    if (w.beta > 0) {
+      energy::CanonFk fk = energy::canon_fk(rig, local, hips);
+      Tensor all = energy::canon_skin(fk, energy::skin_rows_all(rig)).contiguous();
+      if (!table && needs_table(w)) table = std::make_shared<GeodesicTable>(mesh);
+      collisions->detect(all.data_ptr<float>(), w, table.get(), found, weights);
+    } else {
+      weights.clear();
+    }
+    Active a;
+    std::vector<int64_t> subset;
+    auto slot = [&](uint32_t v) {
+      if (vertex_slot[v] < 0) {
+        vertex_slot[v] = int(subset.size());
+        subset.push_back(v);
+      }
+      return uint32_t(vertex_slot[v]);
+    };
+    std::vector<std::vector<std::pair<uint32_t, uint32_t>>> contacts(1);
+    if (w.lambda > 0)
+      for (auto [i, j] : in.contacts)
+        contacts[0].emplace_back(slot(i), slot(j));
+    a.pen.sigma = w.sigma;
+    a.pen.pairs.resize(1);
+    a.pen.weights.resize(1);
+    std::vector<uint32_t> used;
+    auto tslot = [&](uint32_t f) {
+      if (triangle_slot[f] < 0) {
+        triangle_slot[f] = int(a.pen.triangles.size());
+        used.push_back(f);
+        const auto& t = mesh.triangles[f];
+        a.pen.triangles.push_back({slot(t[0]), slot(t[1]), slot(t[2])});
+      }
+      return uint32_t(triangle_slot[f]);
+    };
+    for (size_t p = 0; p < found.size(); ++p) {
+      a.pen.pairs[0].push_back(tslot(found[p].first));
+      a.pen.pairs[0].push_back(tslot(found[p].second));
+      a.pen.weights[0].push_back(weights[p]);
+    }
+    for (int64_t v : subset)
+      vertex_slot[v] = -1;
+    for (uint32_t f : used)
+      triangle_slot[f] = -1;
+    a.has_contacts = !contacts[0].empty();
+    a.has_pen = !a.pen.pairs[0].empty();
+    if (!subset.empty()) {
+      Tensor idx = torch::from_blob(subset.data(), {int64_t(subset.size())}, torch::kInt64).clone();
+      a.rows = energy::skin_rows(rig, idx);
+    }
+    a.contacts = energy::ContactPairs::build(contacts, a.rows.size());
+    stats.colliding_pairs = int(found.size());
+    stats.skinned_vertices = a.rows.size();
+    return a;
+  }
+
+  Tensor energy_of(const Active& a, const energy::FrameConstants& k, const EnergyWeights& w,
+                   bool any_foot, const Tensor& local, const Tensor& hips, const Tensor& o,
+                   const Tensor& pprev) {
+    energy::CanonFk fk = energy::canon_fk(rig, local, hips);
+    energy::Terms t;
+    if (a.has_contacts || a.has_pen) {
+      Tensor verts = energy::canon_skin(fk, a.rows);
+      if (a.has_contacts) t.j2j = energy::e_j2j(verts, a.contacts);
+      if (a.has_pen) t.penetration = energy::e_int(rig, verts, a.pen);
+    }
+    if (any_foot && w.gamma > 0) t.foot = energy::e_foot(rig, fk.pos, pprev, k.foot_flags);
+    if (w.rho > 0) t.weak_rotation = energy::e_weak_rotation(rig, local, k.reference_rot);
+    t.weak_root = energy::e_weak_root(o, k.root_velocity);
+    if (w.omega > 0) t.ee = energy::e_ee(rig, fk.pos, pprev, k.ee_velocity);
+    return energy::e_full(t, w).sum();
+  }
+
+  // Decodes frame t from h_enc (and the root correction d), optionally with ESO; updates the
+  // decoder state. Returns the pose; `z_out` receives the final h_enc.
+  CanonPose decode_frame(const Tensor& h_enc, const FrameInputs& in, const RetargetSettings& s,
+                         bool eso, Tensor* z_out) {
+    energy::FrameConstants k = energy::FrameConstants::build({&in});
+    Tensor ref = k.reference_rot;
+    if (!previous.defined()) {
+      torch::NoGradGuard ng;
+      previous = net::initial_previous(model, ref);
+      prev_hips = energy::pose_hips({in.source.reference});
+      prev_pos = energy::canon_fk(rig, ref, prev_hips).pos;
+    }
+    auto decode = [&](const Tensor& z, const Tensor& d, std::vector<Tensor>& hidden) {
+      auto [rh, oh] = model->decode(z, condition, previous, hidden);
+      return net::finish_frame(model, rh, oh, ref, k.root_velocity, unit, d);
+    };
+
+    Tensor z = h_enc.detach();
+    Tensor d;
+    stats = EsoFrameStats();
+    if (eso && s.iterations > 0) {
+      const EnergyWeights& w = s.weights;
+      const bool any_foot =
+          std::any_of(in.foot_contact.begin(), in.foot_contact.end(), [](bool b) { return b; });
+      z = z.clone().requires_grad_(true);
+      d = torch::zeros({1, 3}).requires_grad_(true);
+      const int every = options.redetect_every > 0 ? options.redetect_every : s.iterations;
+      std::vector<torch::optim::OptimizerParamGroup> groups;
+      groups.emplace_back(std::vector<Tensor>{z},
+                          std::make_unique<torch::optim::AdamOptions>(s.step));
+      groups.emplace_back(std::vector<Tensor>{d}, std::make_unique<torch::optim::AdamOptions>(
+                                                      s.step * options.root_step_scale));
+      torch::optim::Adam adam(std::move(groups), torch::optim::AdamOptions(s.step));
+      Active act;
+      for (int n = 0; n < s.iterations; ++n) {
+        std::vector<Tensor> hidden = dec_state;
+        net::FrameOut f = decode(z, d, hidden);
+        Tensor hips = prev_hips + f.root_velocity;
+        if (n % every == 0) act = detect(in, w, f.local.detach(), hips.detach());
+        Tensor e = energy_of(act, k, w, any_foot, f.local, hips, f.root_velocity, prev_pos);
+        if (n == 0) stats.energy_start = e.item<double>();
+        adam.zero_grad();
+        e.backward();
+        if (options.solver == EsoSolver::GradientDescent) {
+          torch::NoGradGuard ng;
+          z.sub_(z.grad() * s.step);
+          d.sub_(d.grad() * (s.step * options.root_step_scale));
+        } else {
+          adam.step();
+        }
+        ++stats.steps;
+      }
+      z = z.detach();
+      d = d.detach();
+      torch::NoGradGuard ng;
+      std::vector<Tensor> hidden = dec_state;
+      net::FrameOut f = decode(z, d, hidden);
+      Tensor hips = prev_hips + f.root_velocity;
+      stats.energy_end =
+          energy_of(act, k, w, any_foot, f.local, hips, f.root_velocity, prev_pos).item<double>();
+    }
+    torch::NoGradGuard ng;
+    std::vector<Tensor> hidden = dec_state;
+    net::FrameOut f = decode(z, d, hidden);
+    dec_state = hidden;
+    previous = f.previous;
+    Tensor hips = prev_hips + f.root_velocity;
+    prev_pos = energy::canon_fk(rig, f.local, hips).pos;
+    prev_hips = hips;
+    if (z_out) *z_out = z;
+    CanonPose out = energy::pose_from_tensors(f.local[0], hips[0]);
+    for (int c = 0; c < kCanonCount; ++c)
+      if (!target_rig.present[c]) out.local[c] = Quat::Identity();
+    return out;
+  }
+
+  CanonPose step(const CanonPose& src, const FrameInputs& in, const RetargetSettings& s, bool eso,
+                 const Tensor* precomputed) {
+    if (!started) throw Error("network: reset() must be called before step()");
+    for (auto [i, j] : in.contacts)
+      if (i >= uint32_t(mesh.vertex_count()) || j >= uint32_t(mesh.vertex_count()))
+        throw Error("network: contact vertex " + std::to_string(std::max(i, j)) +
+                    " out of range (the target has " + std::to_string(mesh.vertex_count()) +
+                    " vertices)");
+    Tensor h;
+    {
+      torch::NoGradGuard ng;
+      h = precomputed ? *precomputed : model->encode(source_feature(src), &enc_state).select(1, 0);
+    }
+    Tensor z;
+    CanonPose out = decode_frame(h, in, s, eso, &z);
+    if (eso && options.carry_encoder_state && !precomputed) {
+      torch::NoGradGuard ng;
+      enc_state.select(0, enc_state.size(0) - 1).copy_(z);
+    }
+    prev_source = src;
+    ++frame;
+    return out;
+  }
+};
+
+NetworkRetargeter::NetworkRetargeter(const std::string& weights_path, const CanonRig& source_rig,
+                                     const Character& target, const CanonRig& target_rig,
+                                     std::shared_ptr<const GeodesicTable> geodesic,
+                                     const EsoOptions& options)
+    : impl_(std::make_unique<Impl>(weights_path, source_rig, target, target_rig,
+                                   std::move(geodesic), options)) {}
+NetworkRetargeter::~NetworkRetargeter() = default;
+NetworkRetargeter::NetworkRetargeter(NetworkRetargeter&&) noexcept = default;
+NetworkRetargeter& NetworkRetargeter::operator=(NetworkRetargeter&&) noexcept = default;
+
+void NetworkRetargeter::reset(float fps) {
+  impl_->reset(fps);
+}
+
+CanonPose NetworkRetargeter::step(const CanonPose& source_pose, const FrameInputs& in,
+                                  const RetargetSettings& settings, bool eso) {
+  if (eso) {
+    RetargetSettings c = settings;
+    c.method = Method::NetworkEso;
+    validate(c);
+  }
+  return impl_->step(source_pose, in, settings, eso, nullptr);
+}
+
+std::vector<CanonPose> NetworkRetargeter::run(const std::vector<CanonPose>& source_poses,
+                                              const std::vector<FrameInputs>& inputs, float fps,
+                                              const RetargetSettings& settings,
+                                              const ProgressFn& progress) {
+  validate(settings);
+  if (settings.method != Method::Network && settings.method != Method::NetworkEso &&
+      settings.method != Method::NetworkIk)
+    throw Error(std::string("NetworkRetargeter cannot run method ") + method_name(settings.method));
+  const int n = int(inputs.size());
+  if (int(source_poses.size()) < n)
+    throw Error("network: fewer source poses (" + std::to_string(source_poses.size()) +
+                ") than frames (" + std::to_string(n) + ")");
+  Impl& I = *impl_;
+  const bool eso = settings.method == Method::NetworkEso;
+  I.reset(fps);
+  std::vector<CanonPose> out(n);
+  // The encoder sees the source alone unless ESO carries its state: run it in one call.
+  Tensor encoded;
+  if (!(eso && I.options.carry_encoder_state) && n > 0) {
+    torch::NoGradGuard ng;
+    std::vector<CanonPose> src(source_poses.begin(), source_poses.begin() + n);
+    std::vector<float> f = net::source_features(I.source_rig, src, fps);
+    Tensor x = torch::from_blob(f.data(), {1, n, net::kSourceFeatures}, torch::kFloat32).clone();
+    encoded = I.model->encode(I.model->normalize_source(x))[0];
+  }
+  for (int t = 0; t < n; ++t) {
+    Tensor h;
+    if (encoded.defined()) h = encoded[t].unsqueeze(0);
+    out[t] = I.step(source_poses[t], inputs[t], settings, eso, encoded.defined() ? &h : nullptr);
+    if ((t & 7) == 0) report_progress(progress, double(t + 1) / n, method_name(settings.method));
+  }
+  if (settings.method == Method::NetworkIk) {
+    std::vector<CanonPose> src(source_poses.begin(), source_poses.begin() + n);
+    fix_feet(I.target_rig, san_foot_contacts(I.source_rig, src), out);
+  }
+  report_progress(progress, 1.0, method_name(settings.method));
+  return out;
+}
+
+const EsoFrameStats& NetworkRetargeter::last_eso_stats() const {
+  return impl_->stats;
+}
+
+std::vector<float> NetworkRetargeter::geometry_code() const {
+  Tensor c = impl_->condition[0]
+                 .narrow(0, net::kSkeletonFeatures, impl_->model->arch.geometry_code)
+                 .contiguous();
+  return std::vector<float>(c.data_ptr<float>(), c.data_ptr<float>() + c.numel());
+}
+
+const NetworkInfo& NetworkRetargeter::info() const {
+  return impl_->loaded.info;
+}
+
+} // namespace tactile

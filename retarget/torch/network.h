@@ -1,0 +1,166 @@
+// The geometry-conditioned RNN of the paper (3.2) and its encoder-space optimisation (ESO,
+// 3.3), behind a torch-free interface for the pipeline, the CLI and the viewer.
+//
+// The model (retarget/torch/network_model.h holds the LibTorch side):
+//  - encoder: a GRU over the source's per-frame features (retarget/torch/network_features.h:
+//    canonical local rotations in 6D, hips velocity and height), normalised per channel with
+//    statistics stored in the weights file;
+//  - geometry: a PointNet (shared per-point MLP, max-pool) over the target's reference-pose
+//    vertices (aligned positions over the height + skinning weights per canonical joint):
+//    invariant to the vertex count and order;
+//  - decoder: a GRU taking the encoded source frame h_enc(t), the previous output's 6D local
+//    rotations and root velocity, the target skeleton and the geometry code; linear heads give
+//    a 6D rotation per canonical joint, applied on top of the source's rest-aligned rotation
+//    (the copy pose: an untrained head starts at the copy baseline), and a root-velocity
+//    correction added to the source's leg-scaled velocity; then canonical FK and skinning
+//    (energy_torch.h) so E_full sees joints and vertices. Online: frame t uses frames <= t.
+//  - ESO: per frame, N = settings.iterations gradient-descent steps of size alpha =
+//    settings.step on h_enc(t) and on the frame's root velocity, minimising E_full(t) (only
+//    the terms of frame t, with the previous output frame fixed), then the frame is decoded
+//    from the updated code (paper Eq. 10-11).
+//
+// Weights file (see network.cpp): magic, format version, a JSON header (architecture name and
+// sizes, tensor table, training record), float32 tensors. Loading a file of another format
+// version or architecture throws tactile::Error naming the file.
+#pragma once
+
+#include "engine/core/model.h"
+#include "engine/core/progress.h"
+#include "retarget/canon/canon_rig.h"
+#include "retarget/canon/settings.h"
+#include "retarget/torch/frame_inputs.h"
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace tactile {
+
+class GeodesicTable;
+
+/// Format version of the weights files this build reads and writes.
+constexpr int kNetworkFormatVersion = 1;
+/// Name of the architecture (with the feature layout) this build implements.
+constexpr const char* kNetworkArchitectureName = "tactile-geometry-rnn-1";
+
+/// Sizes of the model (all stored in the weights file).
+struct NetworkArchitecture {
+  int encoder_hidden = 256; ///< h_enc size (the ESO variable)
+  int encoder_layers = 2;
+  int decoder_hidden = 256;
+  int decoder_layers = 1;
+  int point_hidden = 128; ///< PointNet widths: 64, point_hidden, 2 * point_hidden
+  int geometry_code = 64;
+  /// Throws tactile::Error on sizes outside [1, 4096] (layers [1, 8]).
+  void validate() const;
+  std::string describe() const; ///< "encoder GRU 2x256, decoder GRU 1x256, PointNet ..."
+  friend bool operator==(const NetworkArchitecture&, const NetworkArchitecture&) = default;
+};
+
+/// What a weights file says about itself (read without building the model).
+struct NetworkInfo {
+  std::string path;
+  int format_version = 0;
+  std::string architecture_name;
+  NetworkArchitecture architecture;
+  int64_t parameters = 0;    ///< number of trained numbers
+  std::string training_json; ///< the training record (command, steps, losses, data split)
+};
+
+/// Reads and checks the header of a weights file. Throws tactile::Error naming the file when
+/// it is missing, not a weights file, of another format version or architecture, or corrupt.
+NetworkInfo read_network_info(const std::string& path);
+
+/// Writes a network of the given sizes with its initial (untrained, seeded) weights and identity
+/// normalisation: the starting point of training, and a network for tests. Its output is close
+/// to the copy pose (the heads start near zero). Atomic write; throws tactile::Error.
+void write_initial_network(const std::string& path, const NetworkArchitecture& architecture,
+                           uint64_t seed);
+
+/// The bundled weights (assets/network/tactile-net.bin in the source tree).
+std::string default_network_weights();
+
+/// How ESO steps: plain gradient descent (the paper's Eq. 10-11: x -= alpha dE/dx) or Adam
+/// with learning rate alpha (per-coordinate normalised steps, insensitive to the energy's
+/// scale; `tactile bench network` reports the mean E_full(t) before and after ESO for both).
+enum class EsoSolver { GradientDescent, Adam };
+
+/// Test-time tuning beyond RetargetSettings (iterations = N, step = alpha, weights).
+struct EsoOptions {
+  EsoSolver solver = EsoSolver::Adam;
+  /// The root-velocity correction's step is alpha * root_step_scale (metres per frame vs the
+  /// code's unitless coordinates).
+  double root_step_scale = 0.1;
+  /// Collision pairs are re-detected every this many ESO steps (>= 1); 0 = once per frame.
+  int redetect_every = 10;
+  /// Keep the ESO-updated h_enc(t) as the encoder's state for frame t+1 (the paper leaves it
+  /// open); off: the encoder runs on the source alone and only the decoded frame changes.
+  bool carry_encoder_state = false;
+  /// Intra-op threads of LibTorch (0 leaves the global setting).
+  int threads = 2;
+};
+
+/// What the last frame's ESO did.
+struct EsoFrameStats {
+  int steps = 0;            ///< gradient steps taken
+  double energy_start = 0;  ///< E_full(t) of the plain decode (pairs of the first detection)
+  double energy_end = 0;    ///< E_full(t) after the last step (pairs of the last detection)
+  int colliding_pairs = 0;  ///< pairs of the last detection
+  int skinned_vertices = 0; ///< differentiable skinning subset of the last detection
+};
+
+/// Retargets with the trained network onto one target (any mesh, any vertex count). Built once
+/// per (weights, source rig, target); holds the geometry code, the collision detector and the
+/// online state. Not copyable; one instance per thread.
+class NetworkRetargeter {
+public:
+  /// Loads `weights_path` (empty = default_network_weights()). The rigs and the character are
+  /// copied. `geodesic` (optional) is a table on target.mesh for the E_int weights of ESO; when
+  /// null and needed (geodesic on, strength > 0, ESO), one is built on first use.
+  /// Throws tactile::Error on unreadable or mismatched weights (naming the file), a target
+  /// without a mesh (the PointNet needs vertices), or a rig that does not match the character.
+  NetworkRetargeter(const std::string& weights_path, const CanonRig& source_rig,
+                    const Character& target, const CanonRig& target_rig,
+                    std::shared_ptr<const GeodesicTable> geodesic = nullptr,
+                    const EsoOptions& options = {});
+  ~NetworkRetargeter();
+  NetworkRetargeter(NetworkRetargeter&&) noexcept;
+  NetworkRetargeter& operator=(NetworkRetargeter&&) noexcept;
+  NetworkRetargeter(const NetworkRetargeter&) = delete;
+  NetworkRetargeter& operator=(const NetworkRetargeter&) = delete;
+
+  /// Whole clip, frames [0, inputs.size()): settings.method Network (plain decode), NetworkEso
+  /// (ESO per frame) or NetworkIk (plain decode + the SAN foot fix of retarget/canon/foot_ik.h).
+  /// `source_poses` (>= inputs.size() frames) is the source motion on the source rig at `fps`;
+  /// inputs[t] are frame t's energy inputs (their `previous` is ignored: the network's own
+  /// previous output is used). progress may cancel (throws Cancelled). Throws tactile::Error
+  /// on invalid settings, another method, or sizes that do not match.
+  std::vector<CanonPose> run(const std::vector<CanonPose>& source_poses,
+                             const std::vector<FrameInputs>& inputs, float fps,
+                             const RetargetSettings& settings, const ProgressFn& progress = {});
+
+  /// Frame by frame (online): reset() starts a clip at `fps`; step() takes frame t's source
+  /// pose and energy inputs (previous ignored) and returns frame t, with ESO when `eso`
+  /// (settings.iterations steps of settings.step). Throws tactile::Error before reset().
+  void reset(float fps);
+  CanonPose step(const CanonPose& source_pose, const FrameInputs& in,
+                 const RetargetSettings& settings, bool eso);
+  /// Stats of the last frame solved with ESO.
+  const EsoFrameStats& last_eso_stats() const;
+
+  /// Geometry code of the target (the PointNet's output), for tests and diagnostics.
+  std::vector<float> geometry_code() const;
+  const NetworkInfo& info() const;
+
+private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+/// The PointNet geometry code of arbitrary points ([count * 25] point features, see
+/// network_features.h) with the weights of `weights_path`: for the invariance tests.
+std::vector<float> network_geometry_code(const std::string& weights_path,
+                                         const std::vector<float>& point_features);
+
+} // namespace tactile
