@@ -124,9 +124,11 @@ struct FrameTimes {
 };
 
 /// Poses every frame first (not timed), then times update() + intersecting() per frame over
-/// `runs` passes; medians over all timed frames.
+/// `runs` passes; medians over all timed frames. With exclude_rest, the pairs intersecting in
+/// the bind pose are excluded first (CollisionDetector::set_excluded_pairs, as the penetration
+/// metric does).
 FrameTimes time_collision(const Character& c, const std::vector<const Motion*>& clips,
-                          int frames_per_clip, int runs) {
+                          int frames_per_clip, int runs, bool exclude_rest = false) {
   std::vector<std::vector<Vec3>> posed;
   for (const Motion* m : clips) {
     const int step = std::max(1, m->frames / std::max(1, frames_per_clip));
@@ -136,6 +138,10 @@ FrameTimes time_collision(const Character& c, const std::vector<const Motion*>& 
     }
   }
   CollisionDetector d(c.mesh);
+  if (exclude_rest) {
+    d.update(c.mesh.positions);
+    d.set_excluded_pairs(d.intersecting());
+  }
   std::vector<TrianglePair> pairs;
   std::vector<double> wall, cpu;
   double found = 0, exact = 0;
@@ -217,6 +223,13 @@ void bench_geometry(const bench::Options& o, bench::Report& r) {
               std::to_string(a.character.mesh.triangle_count()) + " triangles, its clips");
     r.add("collision_cpu_ms_mannequin", m.cpu_ms, "ms", "median CPU time per frame (same)");
     r.add("collision_pairs_mannequin", m.pairs, "", "mean intersecting pairs per frame (same)");
+    const FrameTimes x = time_collision(a.character, clips, 20, o.runs, true);
+    r.add("collision_fps_mannequin_rest_excluded", x.wall_ms > 0 ? 1000.0 / x.wall_ms : 0, "fps",
+          "same with the bind-pose intersecting pairs excluded (set_excluded_pairs)");
+    r.add("collision_cpu_ms_mannequin_rest_excluded", x.cpu_ms, "ms",
+          "median CPU time per frame (same)");
+    r.add("collision_pairs_mannequin_rest_excluded", x.pairs, "",
+          "mean intersecting pairs per frame (same)");
   } else {
     r.note("shared mannequin not measured (" + std::string(o.quick ? "--quick" : "file absent") +
            ")");

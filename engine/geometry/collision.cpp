@@ -121,7 +121,8 @@ struct CollisionDetector::Impl {
   std::vector<std::array<uint32_t, 3>> welded; // canonical vertex ids, for the shared-vertex skip
   std::vector<int> groups;                     // empty: all in group 0
   GroupFilter filter{1};
-  bool filter_all = true; // every pair allowed (fast path)
+  bool filter_all = true;             // every pair allowed (fast path)
+  std::vector<TrianglePair> excluded; // sorted: never tested nor reported
 
   // Patches: triangles in patch order (order[k] = triangle index), patch p owning
   // order[patch_start[p] .. patch_start[p + 1]).
@@ -383,6 +384,9 @@ struct CollisionDetector::Impl {
     if (order[k] > order[l]) std::swap(k, l);
     const uint32_t a = order[k], b = order[l];
     if (!groups_allowed(a, b)) return;
+    if (!excluded.empty() &&
+        std::binary_search(excluded.begin(), excluded.end(), TrianglePair{a, b}))
+      return;
     ++out.stats.exact_tests;
     const auto &fa = triangles[a], &fb = triangles[b];
     const tritest::Tri ta = tritest::make_tri(dvertex(fa[0]), dvertex(fa[1]), dvertex(fa[2]));
@@ -578,6 +582,24 @@ void CollisionDetector::set_filter(const GroupFilter& filter) {
                 " groups, triangles use group " + std::to_string(max_group));
   impl_->filter = filter;
   impl_->filter_all = false;
+}
+
+void CollisionDetector::set_excluded_pairs(std::vector<TrianglePair> pairs) {
+  const uint32_t n = uint32_t(impl_->triangles.size());
+  for (TrianglePair& p : pairs) {
+    if (p.first >= n || p.second >= n)
+      throw Error("CollisionDetector: excluded pair (" + std::to_string(p.first) + ", " +
+                  std::to_string(p.second) + ") out of range (" + std::to_string(n) +
+                  " triangles)");
+    if (p.first > p.second) std::swap(p.first, p.second);
+  }
+  std::sort(pairs.begin(), pairs.end());
+  pairs.erase(std::unique(pairs.begin(), pairs.end()), pairs.end());
+  impl_->excluded = std::move(pairs);
+}
+
+size_t CollisionDetector::excluded_pair_count() const {
+  return impl_->excluded.size();
 }
 
 void CollisionDetector::update(const float* positions) {

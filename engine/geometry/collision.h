@@ -112,6 +112,12 @@ public:
   const CollisionStats& last_stats() const;
   /// Replaces the group filter (the groups stay).
   void set_filter(const GroupFilter& filter);
+  /// Triangle pairs (any order, duplicates allowed) that no query tests or reports from now on,
+  /// e.g. the pairs that intersect in the reference pose; replaces the previous set; empty
+  /// clears it. Skipping them before the exact test saves its cost (a character built of
+  /// overlapping pieces has thousands). Throws tactile::Error on a triangle index out of range.
+  void set_excluded_pairs(std::vector<TrianglePair> pairs);
+  size_t excluded_pair_count() const;
 
   /// Sets this frame's vertex positions (vertex_count() x 3 floats, xyz interleaved; the
   /// pointer need only stay valid during the call: positions are copied); the boxes and the

@@ -130,8 +130,7 @@ private:
   std::vector<std::array<uint32_t, 3>> triangles_;
   CollisionDetector detector_;
   GeodesicTable table_;
-  std::vector<TrianglePair> reference_pairs_; ///< sorted
-  std::vector<TrianglePair> kept_;            ///< scratch
+  std::vector<TrianglePair> reference_pairs_; ///< excluded from the detector's queries
 };
 
 } // namespace tactile

@@ -2,8 +2,6 @@
 #include "engine/core/error.h"
 #include "retarget/penetration/cone_field.h"
 
-#include <algorithm>
-#include <iterator>
 #include <string>
 
 namespace tactile {
@@ -37,6 +35,7 @@ PenetrationEnergy::PenetrationEnergy(const Mesh& reference, const Settings& sett
   if (rule.ignore_reference_intersections) {
     detector_.update(reference_);
     detector_.intersecting(reference_pairs_);
+    detector_.set_excluded_pairs(reference_pairs_);
   }
   if (needs_table(settings_)) table_ = GeodesicTable(reference, settings_.geodesic, progress);
 }
@@ -54,12 +53,6 @@ PenetrationEnergy::Frame PenetrationEnergy::evaluate(const float* positions, flo
   Frame frame;
   detector_.update(positions);
   detector_.intersecting(frame.pairs);
-  if (!reference_pairs_.empty()) {
-    kept_.clear();
-    std::set_difference(frame.pairs.begin(), frame.pairs.end(), reference_pairs_.begin(),
-                        reference_pairs_.end(), std::back_inserter(kept_));
-    frame.pairs.swap(kept_);
-  }
   penetration_weights(table_, triangles_, frame.pairs, settings_.weighting, frame.weights);
   std::vector<uint32_t> flat(frame.pairs.size() * 2);
   for (size_t p = 0; p < frame.pairs.size(); ++p) {

@@ -70,6 +70,32 @@ TEST_CASE("collision: two overlapping boxes give the known triangle pairs", "[ge
   CHECK(d.intersecting().empty());
 }
 
+TEST_CASE("collision: excluded pairs are neither tested nor reported", "[geometry]") {
+  Mesh m = make_box({0, 0, 0}, {1, 1, 1});
+  append_part(m, make_box({0.5f, 0.25f, 0.25f}, {1.5f, 0.75f, 0.75f}));
+  CollisionDetector d(m);
+  d.update(m.positions);
+  const std::vector<TrianglePair> all = d.intersecting();
+  REQUIRE(all.size() >= 8);
+  const size_t tests_all = d.last_stats().exact_tests;
+  // Exclude every other pair, given reversed and twice.
+  std::vector<TrianglePair> drop, keep;
+  for (size_t i = 0; i < all.size(); ++i)
+    (i % 2 ? drop : keep).push_back(all[i]);
+  std::vector<TrianglePair> given;
+  for (const auto& p : drop)
+    given.push_back({p.second, p.first}), given.push_back(p);
+  d.set_excluded_pairs(given);
+  CHECK(d.excluded_pair_count() == drop.size());
+  CHECK(d.intersecting() == keep);
+  CHECK(d.last_stats().exact_tests == tests_all - drop.size());
+  for (const auto& n : d.near_triangles(0.01f))
+    CHECK_FALSE(std::binary_search(drop.begin(), drop.end(), n.pair));
+  d.set_excluded_pairs({});
+  CHECK(d.intersecting() == all);
+  CHECK_THROWS_AS(d.set_excluded_pairs({{0, uint32_t(m.triangle_count())}}), Error);
+}
+
 TEST_CASE("collision: a sphere pushed through a plane intersects along the expected ring",
           "[geometry]") {
   const float radius = 1.0f, centre_y = 0.3f;
