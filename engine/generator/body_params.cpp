@@ -3,25 +3,31 @@
 #include "engine/core/error.h"
 
 #include <cmath>
+#include <cstdio>
 #include <utility>
 
 namespace tactile::gen {
 
 namespace {
 
-void check_range(const char* what, float v, float lo, float hi) {
+std::string num(float v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%g", double(v));
+  return b;
+}
+
+void check_range(const char* what, float v, float lo, float hi, const char* unit = "") {
   if (!std::isfinite(v) || v < lo || v > hi)
-    throw Error(std::string("body parameter ") + what + " = " + std::to_string(v) +
-                " is out of range (expected " + std::to_string(lo) + " to " + std::to_string(hi) +
-                ")");
+    throw Error(std::string("body parameter ") + what + " = " + num(v) +
+                " is out of range (expected " + num(lo) + " to " + num(hi) + unit + ")");
 }
 
 } // namespace
 
 void BodyParams::validate() const {
   if (!std::isfinite(height) || height <= 0)
-    throw Error("body parameter height = " + std::to_string(height) + " must be positive");
-  check_range("height", height, 0.3f, 3.0f);
+    throw Error("body parameter height = " + num(height) + " m must be positive");
+  check_range("height", height, 0.3f, 3.0f, " m");
   const std::pair<const char*, float> factors[] = {{"leg-ratio", leg_ratio},
                                                    {"torso-ratio", torso_ratio},
                                                    {"arm-ratio", arm_ratio},

@@ -1,0 +1,88 @@
+// tactile make-motion: a procedural motion (contacts solved against the character's own mesh)
+// authored on a character, written as .glb (character + clip) or .bvh, with its contact
+// annotation JSON.
+#include "app/cli.h"
+#include "engine/core/error.h"
+#include "engine/core/files.h"
+#include "engine/generator/motions.h"
+#include "engine/io/io.h"
+
+#include <algorithm>
+#include <cstdio>
+
+namespace tactile::cli {
+namespace {
+
+std::string motion_list() {
+  std::string s;
+  for (const auto& n : gen::motion_names())
+    s += (s.empty() ? "" : ", ") + n;
+  return s;
+}
+
+int run(int argc, char** argv) {
+  std::string character, motion, out, annotation;
+  bool quiet = false, no_annotation = false;
+  ArgParser p("make-motion",
+              "--character C.glb --motion NAME --out OUT.glb|OUT.bvh [--annotation OUT.json]",
+              "Authors a motion on the character C (any skeleton the humanoid mapper maps, in\n"
+              "a T-pose facing +Z; e.g. from tactile make-character). Contacts are placed on\n"
+              "C's own surface: on C, annotated vertex pairs are within 5 mm and no hand\n"
+              "sinks deeper than 5 mm. 30 fps.\n"
+              "Motions: " +
+                  motion_list() +
+                  ".\n"
+                  "OUT.glb holds C with the clip; OUT.bvh the skeleton and clip. The contact\n"
+                  "annotation (per frame: hand contacts with vertex pairs of C's mesh, foot\n"
+                  "flags) goes to --annotation, by default next to OUT as\n"
+                  "<OUT without extension>.contacts.json. Files are written atomically.");
+  p.option("--character", "C.glb", "the character (.glb/.gltf, skinned)", &character)
+      .option("--motion", "NAME", "motion name (see above)", &motion)
+      .option("--out", "OUT", "output file (.glb or .bvh)", &out)
+      .option("--annotation", "OUT.json", "contact annotation file (default: see above)",
+              &annotation)
+      .flag("--no-annotation", "do not write the annotation", &no_annotation)
+      .flag("--quiet", "no progress bar", &quiet);
+  if (!p.parse(argc, argv)) return 0;
+  if (character.empty()) throw UsageError("--character is required");
+  if (motion.empty()) throw UsageError("--motion is required (motions: " + motion_list() + ")");
+  if (out.empty()) throw UsageError("--out is required");
+  const auto& names = gen::motion_names();
+  if (std::find(names.begin(), names.end(), motion) == names.end())
+    throw UsageError("unknown motion '" + motion + "' (motions: " + motion_list() + ")");
+  const std::string ext = extension_of(out);
+  if (ext != ".glb" && ext != ".bvh")
+    throw UsageError("--out must end in .glb or .bvh (got '" + out + "')");
+  if (no_annotation && !annotation.empty())
+    throw UsageError("--annotation and --no-annotation exclude each other");
+  if (!no_annotation && annotation.empty())
+    annotation = out.substr(0, out.size() - ext.size()) + ".contacts.json";
+  check_writable(out);
+  if (!annotation.empty()) check_writable(annotation);
+
+  const Asset a = load_asset(character);
+  if (!a.character.has_mesh())
+    throw Error(character, "no mesh: make-motion places contacts on the character's surface, "
+                           "so it needs a skinned character (.glb/.gltf)");
+  ProgressBar bar("make-motion", quiet);
+  const gen::AuthoredMotion am = gen::make_motion(a.character, motion, bar.callback());
+  // The annotation first: when the motion file fails, no annotation claims to describe it.
+  const std::string json = am.annotation.to_json().dump() + "\n";
+  save_asset(out, a.character, {am.motion});
+  if (!annotation.empty()) write_file_atomic(annotation, json);
+  bar.finish();
+  const gen::AnnotationCheck ch = gen::check_annotation(a.character, am.motion, am.annotation);
+  std::printf("wrote %s: '%s' on '%s', %d frames @ %g fps (%.2f s), %d contact frames, %d "
+              "pairs, max pair distance %.2f mm, max hand depth %.2f mm\n",
+              out.c_str(), motion.c_str(), a.character.name.c_str(), am.motion.frames,
+              double(am.motion.fps), double(am.motion.duration()), ch.contact_frames, ch.pairs,
+              1000.0 * ch.max_pair_distance, 1000.0 * ch.max_hand_depth);
+  if (!annotation.empty()) std::printf("wrote %s\n", annotation.c_str());
+  return 0;
+}
+
+} // namespace
+} // namespace tactile::cli
+
+TACTILE_COMMAND("make-motion", "author a contact-rich motion on a character (.glb/.bvh + JSON)",
+                tactile::cli::run);
