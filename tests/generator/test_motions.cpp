@@ -221,3 +221,25 @@ TEST_CASE("unknown motions are refused with the list of motions", "[generator]")
   CHECK_THROWS_WITH(make_motion(source(), "moonwalk"),
                     Catch::Contains("unknown motion 'moonwalk'") && Catch::Contains("clap"));
 }
+
+TEST_CASE("hands-on-hips from slim copied onto bulky sinks into the hips", "[generator]") {
+  // The premise: the contact motion of a slim body penetrates a bulky one when its
+  // joint rotations are copied unchanged (bulky keeps its own bone offsets; the root height
+  // scales with the hips).
+  const Character& slim = source("slim");
+  const Character& bulky = source("bulky");
+  const AuthoredMotion& am = authored("hands-on-hips", "slim");
+  Motion copy = am.motion;
+  const float k = bulky.skeleton.rest[0].translation.y() / slim.skeleton.rest[0].translation.y();
+  for (int f = 0; f < copy.frames; ++f)
+    for (int j = 0; j < copy.joints; ++j)
+      copy.translation(f, j) =
+          j == 0 ? Vec3(copy.translation(f, 0) * k) : bulky.skeleton.rest[j].translation;
+  MotionAnnotation none;
+  none.vertices = bulky.mesh.vertex_count();
+  none.frames.resize(copy.frames);
+  const AnnotationCheck on_slim = check_annotation(slim, am.motion, am.annotation);
+  const AnnotationCheck on_bulky = check_annotation(bulky, copy, none, 0.08f);
+  CHECK(on_slim.max_hand_depth <= 0.005f);
+  CHECK(on_bulky.max_hand_depth > 0.01f);
+}
