@@ -117,6 +117,13 @@ Tri make_tri(const D3& a, const D3& b, const D3& c) {
   return t;
 }
 
+namespace {
+
+// segment_triangle for a non-degenerate t, given the plane signs sp, sq of p and q against t.
+bool segment_triangle_signed(const D3& p, const D3& q, int sp, int sq, const Tri& t, D3* hit);
+
+} // namespace
+
 bool segment_triangle(const D3& p, const D3& q, const Tri& t, D3* hit) {
   if (t.degenerate) {
     D3 c1, c2;
@@ -128,8 +135,13 @@ bool segment_triangle(const D3& p, const D3& q, const Tri& t, D3* hit) {
     }
     return false;
   }
-  const int sp = orient3d(t.v[0], t.v[1], t.v[2], p);
-  const int sq = orient3d(t.v[0], t.v[1], t.v[2], q);
+  return segment_triangle_signed(p, q, orient3d(t.v[0], t.v[1], t.v[2], p),
+                                 orient3d(t.v[0], t.v[1], t.v[2], q), t, hit);
+}
+
+namespace {
+
+bool segment_triangle_signed(const D3& p, const D3& q, int sp, int sq, const Tri& t, D3* hit) {
   if (sp * sq > 0) return false;
   if (sp == 0 && sq == 0) {
     // In the plane (within rounding): decided in 2D.
@@ -164,16 +176,20 @@ bool segment_triangle(const D3& p, const D3& q, const Tri& t, D3* hit) {
   return r;
 }
 
+} // namespace
+
 bool intersect(const Tri& a, const Tri& b, D3* hit) {
-  // Plane rejection (Moller): all vertices of one certainly on one side of the other's plane.
-  auto one_side = [](const Tri& t, const Tri& o) {
-    const int s0 = orient3d(t.v[0], t.v[1], t.v[2], o.v[0]);
-    const int s1 = orient3d(t.v[0], t.v[1], t.v[2], o.v[1]);
-    const int s2 = orient3d(t.v[0], t.v[1], t.v[2], o.v[2]);
-    return s0 != 0 && s0 == s1 && s1 == s2;
+  // Plane signs of each triangle's vertices against the other's plane (computed once: the edge
+  // tests below reuse them), then the plane rejection (Moller): all vertices of one certainly
+  // on one side of the other's plane.
+  int sa[3] = {0, 0, 0}, sb[3] = {0, 0, 0}; // a's vertices vs b's plane, b's vs a's
+  auto signs = [](const Tri& t, const Tri& o, int* out) {
+    for (int k = 0; k < 3; ++k)
+      out[k] = orient3d(t.v[0], t.v[1], t.v[2], o.v[k]);
+    return out[0] != 0 && out[0] == out[1] && out[1] == out[2];
   };
-  if (!b.degenerate && one_side(b, a)) return false;
-  if (!a.degenerate && one_side(a, b)) return false;
+  if (!b.degenerate && signs(b, a, sa)) return false;
+  if (!a.degenerate && signs(a, b, sb)) return false;
   if (a.degenerate && b.degenerate) {
     D3 c1, c2;
     double d2 = segment_segment(a.s0, a.s1, b.s0, b.s1, c1, c2);
@@ -187,9 +203,11 @@ bool intersect(const Tri& a, const Tri& b, D3* hit) {
   if (a.degenerate) return segment_triangle(a.s0, a.s1, b, hit);
   if (b.degenerate) return segment_triangle(b.s0, b.s1, a, hit);
   for (int k = 0; k < 3; ++k)
-    if (segment_triangle(a.v[k], a.v[(k + 1) % 3], b, hit)) return true;
+    if (segment_triangle_signed(a.v[k], a.v[(k + 1) % 3], sa[k], sa[(k + 1) % 3], b, hit))
+      return true;
   for (int k = 0; k < 3; ++k)
-    if (segment_triangle(b.v[k], b.v[(k + 1) % 3], a, hit)) return true;
+    if (segment_triangle_signed(b.v[k], b.v[(k + 1) % 3], sb[k], sb[(k + 1) % 3], a, hit))
+      return true;
   return false;
 }
 
