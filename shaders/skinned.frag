@@ -1,5 +1,5 @@
-// Shading of the skinned characters: a warm key light, a cool fill, a rim light from behind, a
-// sky/ground hemisphere ambient darkened near the floor (cheap contact occlusion), and a little
+// Shading of the skinned characters (vertices from posed.vert): a warm key light, a cool fill,
+// a rim light from behind, a sky/ground hemisphere ambient darkened near the floor (cheap contact occlusion), and a little
 // specular. Overlay colours replace the body colour by their alpha; triangles flagged in
 // u_tri_flags (indexed by gl_PrimitiveID) are painted penetration red.
 #version 330 core
@@ -17,16 +17,10 @@ uniform int u_flags_base; // first texel of this instance's triangle flags, -1 =
 uniform vec3 u_penetration; // linear
 uniform float u_ground_y;
 uniform float u_ao_height;
-uniform int u_shadow;
-uniform vec4 u_shadow_color;
 
 out vec4 frag;
 
 void main() {
-  if (u_shadow == 1) {
-    frag = u_shadow_color;
-    return;
-  }
   vec3 n = normalize(v_normal);
   if (!gl_FrontFacing) n = -n;
   vec3 v = normalize(u_eye - v_world);

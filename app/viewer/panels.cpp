@@ -58,8 +58,18 @@ void method_section(ViewerState& s) {
   if (!ImGui::CollapsingHeader("Retarget", ImGuiTreeNodeFlags_DefaultOpen)) return;
   RetargetSettings& st = s.settings;
   bool changed = false;
-  const Method methods[] = {Method::Copy,    Method::CopyIk,     Method::Optimize,
-                            Method::Network, Method::NetworkEso, Method::NetworkIk};
+  // The methods the settings parser accepts (a failing one shows the Retargeter's error).
+  static const std::vector<Method> methods = [] {
+    std::vector<Method> out;
+    for (Method m : {Method::Copy, Method::CopyIk, Method::Optimize, Method::Network,
+                     Method::NetworkEso, Method::NetworkIk}) {
+      try {
+        if (parse_method(method_name(m)) == m) out.push_back(m);
+      } catch (const std::exception&) {
+      }
+    }
+    return out;
+  }();
   ImGui::PushItemWidth(-90);
   if (ImGui::BeginCombo("method", method_name(st.method))) {
     for (Method m : methods)

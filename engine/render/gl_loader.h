@@ -95,7 +95,11 @@ using GetProcFn = GlProc (*)(const char* name);
   X(PFNGLRENDERBUFFERSTORAGEPROC, RenderbufferStorage)                                             \
   X(PFNGLRENDERBUFFERSTORAGEMULTISAMPLEPROC, RenderbufferStorageMultisample)                       \
   X(PFNGLDELETERENDERBUFFERSPROC, DeleteRenderbuffers)                                             \
-  X(PFNGLBLITFRAMEBUFFERPROC, BlitFramebuffer)
+  X(PFNGLBLITFRAMEBUFFERPROC, BlitFramebuffer)                                                     \
+  X(PFNGLTRANSFORMFEEDBACKVARYINGSPROC, TransformFeedbackVaryings)                                 \
+  X(PFNGLBEGINTRANSFORMFEEDBACKPROC, BeginTransformFeedback)                                       \
+  X(PFNGLENDTRANSFORMFEEDBACKPROC, EndTransformFeedback)                                           \
+  X(PFNGLBINDBUFFERRANGEPROC, BindBufferRange)
 
 /// The loaded entry points. Call as gl.Viewport(...). Valid only while the context that was
 /// current at load() time is current.

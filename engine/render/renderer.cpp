@@ -40,6 +40,14 @@ struct LineVertex {
   Rgba color;
 };
 
+// One skinned vertex as the skinning pass writes it (transform feedback, interleaved).
+struct PosedVertex {
+  float world[3];
+  float normal[3];
+  float overlay[4];
+};
+static_assert(sizeof(PosedVertex) == 40);
+
 glm::vec3 rgb(const Rgba& c) {
   return glm::vec3(c.r, c.g, c.b) / 255.0f;
 }
@@ -85,13 +93,18 @@ GLuint compile(const Gl& gl, GLenum type, const char* name) {
   return s;
 }
 
-Program link(const Gl& gl, const char* vert, const char* frag) {
+// tf_varyings: outputs captured interleaved by transform feedback (set before linking).
+Program link(const Gl& gl, const char* vert, const char* frag,
+             const std::vector<const char*>& tf_varyings = {}) {
   GLuint vs = compile(gl, GL_VERTEX_SHADER, vert);
   GLuint fs = compile(gl, GL_FRAGMENT_SHADER, frag);
   Program p;
   p.id = gl.CreateProgram();
   gl.AttachShader(p.id, vs);
   gl.AttachShader(p.id, fs);
+  if (!tf_varyings.empty())
+    gl.TransformFeedbackVaryings(p.id, GLsizei(tf_varyings.size()), tf_varyings.data(),
+                                 GL_INTERLEAVED_ATTRIBS);
   gl.LinkProgram(p.id);
   gl.DeleteShader(vs);
   gl.DeleteShader(fs);
@@ -139,6 +152,7 @@ struct BufferTexture {
 struct Renderer::Impl {
   struct GpuMesh {
     GLuint vao = 0, vbo = 0, ebo = 0;
+    GLuint posed_vao = 0; // the same triangles over skinned vertices (attributes set per draw)
     int vertices = 0, triangles = 0, joints = 0, influences = 4;
     float height = 1.0f;
     bool alive = false;
@@ -146,12 +160,14 @@ struct Renderer::Impl {
 
   Gl gl;
   Font font;
-  Program skinned, ground, screen, line;
+  Program skin, lit, shadow, ground, screen, line;
   std::vector<GpuMesh> meshes;
   BufferTexture palette, overlay, flags;
   GLuint ground_vao = 0, ground_vbo = 0;
   GLuint screen_vao = 0, screen_vbo = 0, atlas = 0;
   GLuint line_vao = 0, line_vbo = 0;
+  GLuint posed_buffer = 0; // skinned vertices of every instance of the frame
+  size_t posed_capacity = 0;
   // Per-frame scratch, kept to avoid reallocations.
   std::vector<float> palette_rows;
   std::vector<ScreenVertex> screen_verts;
@@ -167,7 +183,9 @@ struct Renderer::Impl {
   }
 
   void init() {
-    skinned = link(gl, "skinned.vert", "skinned.frag");
+    skin = link(gl, "skin.vert", "skin.frag", {"tf_world", "tf_normal", "tf_overlay"});
+    lit = link(gl, "posed.vert", "skinned.frag");
+    shadow = link(gl, "posed.vert", "shadow.frag");
     ground = link(gl, "ground.vert", "ground.frag");
     screen = link(gl, "screen.vert", "screen.frag");
     line = link(gl, "line.vert", "line.frag");
@@ -176,10 +194,12 @@ struct Renderer::Impl {
     flags.create(gl, GL_R8);
     gl.GetIntegerv(GL_MAX_TEXTURE_BUFFER_SIZE, &max_tbo_texels);
 
-    gl.UseProgram(skinned.id);
-    gl.Uniform1i(skinned.loc(gl, "u_palette"), kUnitPalette);
-    gl.Uniform1i(skinned.loc(gl, "u_overlay"), kUnitOverlay);
-    gl.Uniform1i(skinned.loc(gl, "u_tri_flags"), kUnitFlags);
+    gl.UseProgram(skin.id);
+    gl.Uniform1i(skin.loc(gl, "u_palette"), kUnitPalette);
+    gl.Uniform1i(skin.loc(gl, "u_overlay"), kUnitOverlay);
+    gl.UseProgram(lit.id);
+    gl.Uniform1i(lit.loc(gl, "u_tri_flags"), kUnitFlags);
+    gl.GenBuffers(1, &posed_buffer);
     gl.UseProgram(screen.id);
     gl.Uniform1i(screen.loc(gl, "u_atlas"), kUnitAtlas);
     gl.UseProgram(0);
@@ -235,20 +255,21 @@ struct Renderer::Impl {
   void destroy() {
     for (auto& m : meshes)
       if (m.alive) free_mesh(m);
-    for (Program* p : {&skinned, &ground, &screen, &line})
+    for (Program* p : {&skin, &lit, &shadow, &ground, &screen, &line})
       if (p->id) gl.DeleteProgram(p->id);
     palette.destroy(gl);
     overlay.destroy(gl);
     flags.destroy(gl);
     for (GLuint* v : {&ground_vao, &screen_vao, &line_vao})
       if (*v) gl.DeleteVertexArrays(1, v);
-    for (GLuint* b : {&ground_vbo, &screen_vbo, &line_vbo})
+    for (GLuint* b : {&ground_vbo, &screen_vbo, &line_vbo, &posed_buffer})
       if (*b) gl.DeleteBuffers(1, b);
     if (atlas) gl.DeleteTextures(1, &atlas);
   }
 
   void free_mesh(GpuMesh& m) {
     gl.DeleteVertexArrays(1, &m.vao);
+    gl.DeleteVertexArrays(1, &m.posed_vao);
     gl.DeleteBuffers(1, &m.vbo);
     gl.DeleteBuffers(1, &m.ebo);
     m = GpuMesh{};
@@ -330,6 +351,11 @@ struct Renderer::Impl {
     gl.EnableVertexAttribArray(5);
     gl.VertexAttribPointer(5, 4, GL_FLOAT, GL_FALSE, stride,
                            off(offsetof(MeshVertex, weights) + 4 * sizeof(float)));
+    gl.GenVertexArrays(1, &m.posed_vao);
+    gl.BindVertexArray(m.posed_vao);
+    gl.BindBuffer(GL_ELEMENT_ARRAY_BUFFER, m.ebo);
+    for (GLuint a = 0; a < 3; ++a)
+      gl.EnableVertexAttribArray(a);
     gl.BindVertexArray(0);
     gl.check("mesh upload");
     for (size_t i = 0; i < meshes.size(); ++i)
@@ -417,6 +443,7 @@ struct Renderer::Impl {
   // Where one instance's data sits in the frame's buffer textures.
   struct Slots {
     int palette = 0, overlay = -1, flags = -1;
+    size_t posed = 0; // byte offset of the instance's skinned vertices in posed_buffer
   };
   std::vector<std::vector<Slots>> slots; // per view, per instance
   std::vector<Rgba> overlay_all;
@@ -429,6 +456,7 @@ struct Renderer::Impl {
     palette_rows.clear();
     overlay_all.clear();
     flags_all.clear();
+    size_t posed_bytes = 0;
     slots.assign(scene.views.size(), {});
     for (size_t vi = 0; vi < scene.views.size(); ++vi)
       for (const Instance& in : scene.views[vi].instances) {
@@ -445,6 +473,8 @@ struct Renderer::Impl {
                       " triangles");
         Slots sl;
         sl.palette = int(palette_rows.size() / 4);
+        sl.posed = posed_bytes;
+        posed_bytes += size_t(m.vertices) * sizeof(PosedVertex);
         for (const Mat4& sk : in.skinning)
           for (int r = 0; r < 3; ++r)
             for (int c = 0; c < 4; ++c)
@@ -469,40 +499,84 @@ struct Renderer::Impl {
     if (!overlay_all.empty())
       overlay.upload(gl, kUnitOverlay, overlay_all.data(), overlay_all.size() * 4);
     if (!flags_all.empty()) flags.upload(gl, kUnitFlags, flags_all.data(), flags_all.size());
+    skin_instances(scene, posed_bytes);
   }
 
+  // The skinning pass: every instance's vertices skinned once into posed_buffer (transform
+  // feedback, nothing rasterised); the lit and shadow passes read them.
+  void skin_instances(const Scene& scene, size_t bytes) {
+    if (bytes == 0) return;
+    gl.BindBuffer(GL_TRANSFORM_FEEDBACK_BUFFER, posed_buffer);
+    if (bytes > posed_capacity) {
+      posed_capacity = bytes + bytes / 4;
+      gl.BufferData(GL_TRANSFORM_FEEDBACK_BUFFER, GLsizeiptr(posed_capacity), nullptr,
+                    GL_DYNAMIC_COPY);
+    }
+    gl.Enable(GL_RASTERIZER_DISCARD);
+    gl.UseProgram(skin.id);
+    for (size_t vi = 0; vi < scene.views.size(); ++vi)
+      for (size_t k = 0; k < scene.views[vi].instances.size(); ++k) {
+        const GpuMesh& m = mesh(scene.views[vi].instances[k].mesh);
+        const Slots& sl = slots[vi][k];
+        gl.Uniform1i(skin.loc(gl, "u_palette_base"), sl.palette);
+        gl.Uniform1i(skin.loc(gl, "u_overlay_base"), sl.overlay);
+        gl.Uniform1i(skin.loc(gl, "u_influences"), m.influences);
+        gl.BindBufferRange(GL_TRANSFORM_FEEDBACK_BUFFER, 0, posed_buffer, GLintptr(sl.posed),
+                           GLsizeiptr(size_t(m.vertices) * sizeof(PosedVertex)));
+        gl.BindVertexArray(m.vao);
+        gl.BeginTransformFeedback(GL_POINTS);
+        gl.DrawArrays(GL_POINTS, 0, m.vertices);
+        gl.EndTransformFeedback();
+      }
+    gl.BindVertexArray(0);
+    gl.Disable(GL_RASTERIZER_DISCARD);
+  }
+
+  // The lit pass, or the shadow pass (flattened, one flat colour, back faces culled: a closed
+  // mesh's front faces alone cover its shadow, which halves the stencilled overdraw).
   void draw_instances(size_t view_index, const View& v, const glm::mat4& vp, bool shadow_pass) {
-    gl.UseProgram(skinned.id);
-    gl.UniformMatrix4fv(skinned.loc(gl, "u_view_proj"), 1, GL_FALSE, glm::value_ptr(vp));
-    glm::vec3 eye = v.camera.eye();
-    gl.Uniform3f(skinned.loc(gl, "u_eye"), eye.x, eye.y, eye.z);
+    Program& p = shadow_pass ? shadow : lit;
+    gl.UseProgram(p.id);
+    gl.UniformMatrix4fv(p.loc(gl, "u_view_proj"), 1, GL_FALSE, glm::value_ptr(vp));
     auto dir = [&](const char* name, glm::vec3 d) {
       d = glm::length(d) > 0 ? glm::normalize(d) : glm::vec3(0, 1, 0);
-      gl.Uniform3f(skinned.loc(gl, name), d.x, d.y, d.z);
+      gl.Uniform3f(p.loc(gl, name), d.x, d.y, d.z);
     };
     dir("u_key_dir", v.light.key_dir);
-    dir("u_fill_dir", v.light.fill_dir);
-    dir("u_rim_dir", v.light.rim_dir);
-    gl.Uniform1f(skinned.loc(gl, "u_ground_y"), v.ground.height);
-    gl.Uniform1i(skinned.loc(gl, "u_shadow"), shadow_pass ? 1 : 0);
-    gl.Uniform4f(skinned.loc(gl, "u_shadow_color"), 0.05f, 0.06f, 0.09f, 0.28f);
-    glm::vec3 pen = linear(kPenetrationColor);
-    gl.Uniform3f(skinned.loc(gl, "u_penetration"), pen.x, pen.y, pen.z);
+    gl.Uniform1f(p.loc(gl, "u_ground_y"), v.ground.height);
+    gl.Uniform1i(p.loc(gl, "u_shadow"), shadow_pass ? 1 : 0);
+    if (shadow_pass) {
+      gl.Uniform4f(p.loc(gl, "u_shadow_color"), 0.05f, 0.06f, 0.09f, 0.28f);
+      gl.Enable(GL_CULL_FACE);
+    } else {
+      glm::vec3 eye = v.camera.eye();
+      gl.Uniform3f(p.loc(gl, "u_eye"), eye.x, eye.y, eye.z);
+      dir("u_fill_dir", v.light.fill_dir);
+      dir("u_rim_dir", v.light.rim_dir);
+      glm::vec3 pen = linear(kPenetrationColor);
+      gl.Uniform3f(p.loc(gl, "u_penetration"), pen.x, pen.y, pen.z);
+    }
+    gl.BindBuffer(GL_ARRAY_BUFFER, posed_buffer);
     for (size_t k = 0; k < v.instances.size(); ++k) {
       const Instance& in = v.instances[k];
       if (shadow_pass && !in.cast_shadow) continue;
       const GpuMesh& m = mesh(in.mesh);
       const Slots& sl = slots[view_index][k];
-      gl.Uniform1i(skinned.loc(gl, "u_palette_base"), sl.palette);
-      gl.Uniform1i(skinned.loc(gl, "u_overlay_base"), sl.overlay);
-      gl.Uniform1i(skinned.loc(gl, "u_flags_base"), sl.flags);
-      gl.Uniform1i(skinned.loc(gl, "u_influences"), m.influences);
-      glm::vec3 body = linear(in.body);
-      gl.Uniform3f(skinned.loc(gl, "u_body"), body.x, body.y, body.z);
-      gl.Uniform1f(skinned.loc(gl, "u_ao_height"), 0.1f * m.height);
-      gl.BindVertexArray(m.vao);
+      if (!shadow_pass) {
+        gl.Uniform1i(p.loc(gl, "u_flags_base"), sl.flags);
+        glm::vec3 body = linear(in.body);
+        gl.Uniform3f(p.loc(gl, "u_body"), body.x, body.y, body.z);
+        gl.Uniform1f(p.loc(gl, "u_ao_height"), 0.1f * m.height);
+      }
+      gl.BindVertexArray(m.posed_vao);
+      const GLsizei stride = sizeof(PosedVertex);
+      auto at = [&](size_t field) { return reinterpret_cast<void*>(sl.posed + field); };
+      gl.VertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, stride, at(offsetof(PosedVertex, world)));
+      gl.VertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, stride, at(offsetof(PosedVertex, normal)));
+      gl.VertexAttribPointer(2, 4, GL_FLOAT, GL_FALSE, stride, at(offsetof(PosedVertex, overlay)));
       gl.DrawElements(GL_TRIANGLES, m.triangles * 3, GL_UNSIGNED_INT, nullptr);
     }
+    if (shadow_pass) gl.Disable(GL_CULL_FACE);
   }
 
   void draw_lines(const View& v, const glm::mat4& vp, const LineBatch& batch) {

@@ -8,8 +8,9 @@
 //   Scene s = ...;                          // compose.h, or built by hand (scene.h)
 //   r.render(s, fb_width, fb_height);
 //
-// Skinning runs in the vertex shader (shaders/skinned.vert): per frame only the joint matrices
-// (and the overlay colours/flags, when any) are uploaded. Per frame and view: background
+// Skinning runs on the GPU (shaders/skin.vert), once per vertex and frame into a buffer
+// (transform feedback) that the lit and the shadow passes read: per frame only the joint
+// matrices (and the overlay colours/flags, when any) are uploaded. Per frame and view: background
 // gradient, ground grid with contact blobs, planar shadows (stencilled so overlaps do not darken
 // twice), lit characters, lines (contacts, skeleton), labels.
 #pragma once

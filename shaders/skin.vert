@@ -1,8 +1,10 @@
-// Linear blend skinning on the GPU: up to 8 influences per vertex (two uvec4/vec4 pairs), joint
-// matrices from a buffer texture (3 RGBA32F texels per joint: the rows of world * inverse_bind),
-// so characters with hundreds of joints need no uniform space. The buffer textures hold the whole
-// frame (uploaded once); each draw only sets its base offsets. u_shadow = 1 flattens the posed
-// mesh onto the ground along the key light (planar shadow pass).
+// Skinning pass (transform feedback, rasterizer off): linear blend skinning of every vertex of
+// one instance, once per frame, into a buffer that the lit pass and the shadow pass then read
+// (posed.vert), so the costly part runs once per vertex instead of once per pass and corner.
+// Up to 8 influences per vertex (two uvec4/vec4 pairs); joint matrices from a buffer texture
+// (3 RGBA32F texels per joint: the rows of world * inverse_bind), so characters with hundreds of
+// joints need no uniform space. The buffer textures hold the whole frame (uploaded once); each
+// instance only sets its base offsets.
 #version 330 core
 layout(location = 0) in vec3 a_position;
 layout(location = 1) in vec3 a_normal;
@@ -16,14 +18,10 @@ uniform int u_palette_base;      // first texel of this instance's joints
 uniform int u_influences;        // 4 or 8
 uniform samplerBuffer u_overlay; // RGBA8 per vertex, every painted instance of the frame
 uniform int u_overlay_base;      // first texel of this instance's colours, -1 = none
-uniform mat4 u_view_proj;
-uniform int u_shadow;
-uniform vec3 u_key_dir;
-uniform float u_ground_y;
 
-out vec3 v_world;
-out vec3 v_normal;
-out vec4 v_overlay;
+out vec3 tf_world;
+out vec3 tf_normal;
+out vec4 tf_overlay;
 
 void add_joint(uint j, float w, inout vec4 r0, inout vec4 r1, inout vec4 r2) {
   int b = u_palette_base + int(j) * 3;
@@ -45,17 +43,10 @@ void main() {
     add_joint(a_joints1.w, a_weights1.w, r0, r1, r2);
   }
   vec4 p = vec4(a_position, 1.0);
-  vec3 world = vec3(dot(r0, p), dot(r1, p), dot(r2, p));
+  tf_world = vec3(dot(r0, p), dot(r1, p), dot(r2, p));
   vec4 n = vec4(a_normal, 0.0);
-  v_normal = vec3(dot(r0, n), dot(r1, n), dot(r2, n));
-  if (u_shadow == 1) {
-    vec3 l = normalize(u_key_dir);
-    float h = max(world.y - u_ground_y, 0.0);
-    world = world - l * (h / max(l.y, 0.2));
-    world.y = u_ground_y + 0.002;
-  }
-  v_world = world;
-  v_overlay = u_overlay_base >= 0 ? texelFetch(u_overlay, u_overlay_base + gl_VertexID) : vec4(0.0);
-  v_overlay.rgb *= v_overlay.rgb; // sRGB to linear (gamma 2, as the fragment shader's output)
-  gl_Position = u_view_proj * vec4(world, 1.0);
+  tf_normal = vec3(dot(r0, n), dot(r1, n), dot(r2, n));
+  tf_overlay = u_overlay_base >= 0 ? texelFetch(u_overlay, u_overlay_base + gl_VertexID) : vec4(0.0);
+  tf_overlay.rgb *= tf_overlay.rgb; // sRGB to linear (gamma 2, as the fragment shader's output)
+  gl_Position = vec4(0.0, 0.0, 0.0, 1.0);
 }
