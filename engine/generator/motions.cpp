@@ -140,7 +140,11 @@ void hands_on_hips(const Author& a, Timeline& tl) {
   const float s = a.scale();
   const Pose& idle = a.idle();
   const Vec3 hips = joint_pos(a, idle, Canon::Hips), spine = joint_pos(a, idle, Canon::Spine);
-  const float y = hips.y() + 0.55f * (spine.y() - hips.y());
+  // Between the hips and spine joints, but at least 8.5 cm (scaled) above the hip joints:
+  // skeletons whose pelvis joint sits low (CC_Base) would otherwise aim at the thighs.
+  const float legs_y =
+      std::max(joint_pos(a, idle, Canon::LeftUpLeg).y(), joint_pos(a, idle, Canon::RightUpLeg).y());
+  const float y = std::max(hips.y() + 0.55f * (spine.y() - hips.y()), legs_y + 0.085f * s);
   const Vec3 fingers(0, -0.7f, 0.7f);
   Pose contact = idle;
   std::vector<ContactEntry> all;

@@ -1,9 +1,10 @@
 // Bodies built around given skeletons (make-character --skeleton): the three CMU BVH
 // conversions of the shared data (CC_Base, Daz-friendly, 3dsMax-friendly) and a glTF skeleton
 // become closed, skinned T-pose characters on the floor that keep the file's skeleton exactly
-// and play its clip; an unmappable skeleton is refused naming the file.
+// and play its clip (and procedural motions); an unmappable skeleton is refused naming the file.
 #include "engine/core/error.h"
 #include "engine/core/kinematics.h"
+#include "engine/generator/motions.h"
 #include "engine/generator/skeleton_body.h"
 #include "engine/generator/topology.h"
 #include "engine/humanoid/humanoid.h"
@@ -89,6 +90,13 @@ TEST_CASE("bodies around the CMU BVH skeletons (CC_Base, Daz, 3dsMax)", "[genera
     REQUIRE(notes.size() == 1);
     CHECK(notes[0].find("frame 0 of clip") != std::string::npos);
     check_character(a, c);
+    // Procedural motions run on these skeletons too (contacts on their own surface).
+    const AuthoredMotion am = make_motion(c, "hands-on-hips");
+    const AnnotationCheck ch = check_annotation(c, am.motion, am.annotation);
+    CHECK(ch.problem.empty());
+    CHECK(ch.contact_frames > 0);
+    CHECK(ch.max_pair_distance <= 0.005f);
+    CHECK(ch.max_hand_depth <= 0.005f);
   }
 }
 
