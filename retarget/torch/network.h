@@ -97,8 +97,10 @@ struct EsoOptions {
   /// Keep the ESO-updated h_enc(t) as the encoder's state for frame t+1 (the paper leaves it
   /// open); off: the encoder runs on the source alone and only the decoded frame changes.
   bool carry_encoder_state = false;
-  /// Intra-op threads of LibTorch (0 leaves the global setting).
-  int threads = 2;
+  /// Intra-op threads of LibTorch (process-wide; 0 leaves the global setting). 1 is the
+  /// measured best: with 2, perf of `tactile eval` showed ~70 % of the samples in OpenMP
+  /// spin-waits (the ops of one frame are too small to split; the idle worker spins).
+  int threads = 1;
 };
 
 /// What the last frame's ESO did.
