@@ -80,15 +80,15 @@ void method_section(ViewerState& s) {
     ImGui::EndCombo();
   }
   ImGui::TextDisabled("energy weights");
-  changed |= slider("lambda", st.weights.lambda, 0.0, 100.0, true);
+  changed |= slider("lambda", st.weights.lambda, 0.0, 10000.0, true);
   help("self-contact term E_j2j");
-  changed |= slider("beta", st.weights.beta, 0.0, 100.0, true);
+  changed |= slider("beta", st.weights.beta, 0.0, 10000.0, true);
   help("interpenetration term E_int");
-  changed |= slider("gamma", st.weights.gamma, 0.0, 100.0, true);
+  changed |= slider("gamma", st.weights.gamma, 0.0, 10000.0, true);
   help("foot-contact term E_foot");
-  changed |= slider("omega", st.weights.omega, 0.0, 100.0, true);
+  changed |= slider("omega", st.weights.omega, 0.0, 10000.0, true);
   help("end-effector velocity term E_ee");
-  changed |= slider("rho", st.weights.rho, 0.0, 100.0, true);
+  changed |= slider("rho", st.weights.rho, 0.0, 10000.0, true);
   help("joint rotations inside E_weak");
   changed |= slider("sigma", st.weights.sigma, 0.01, 5.0, true);
   help("cone distance field parameter of E_int");

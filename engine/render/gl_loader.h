@@ -27,6 +27,7 @@ using GetProcFn = GlProc (*)(const char* name);
   X(PFNGLSCISSORPROC, Scissor)                                                                     \
   X(PFNGLENABLEPROC, Enable)                                                                       \
   X(PFNGLDISABLEPROC, Disable)                                                                     \
+  X(PFNGLCULLFACEPROC, CullFace)                                                                   \
   X(PFNGLCLEARCOLORPROC, ClearColor)                                                               \
   X(PFNGLCLEARDEPTHPROC, ClearDepth)                                                               \
   X(PFNGLCLEARSTENCILPROC, ClearStencil)                                                           \

@@ -147,12 +147,35 @@ struct BufferTexture {
   }
 };
 
+// Which faces the lit pass may cull: a closed mesh whose every directed edge appears once and
+// is matched by its reverse (consistently wound) never shows its inner side, so back faces can
+// be skipped before rasterisation (about half the triangle setup work). GL_BACK when the
+// winding is counter-clockwise outwards (positive signed volume), GL_FRONT when inwards, 0 for
+// open or inconsistent meshes (drawn two-sided).
+GLenum cull_mode(const Mesh& mesh) {
+  std::unordered_map<uint64_t, int> edges;
+  edges.reserve(mesh.triangles.size() * 3);
+  auto key = [](uint32_t a, uint32_t b) { return (uint64_t(a) << 32) | b; };
+  double volume = 0;
+  for (const auto& t : mesh.triangles) {
+    for (int k = 0; k < 3; ++k)
+      if (++edges[key(t[size_t(k)], t[size_t((k + 1) % 3)])] > 1) return 0;
+    const Vec3 &a = mesh.positions[t[0]], &b = mesh.positions[t[1]], &c = mesh.positions[t[2]];
+    volume += double(a.dot(b.cross(c)));
+  }
+  for (const auto& [e, n] : edges)
+    if (edges.find((e << 32) | (e >> 32)) == edges.end()) return 0;
+  if (volume == 0) return 0;
+  return volume > 0 ? GL_BACK : GL_FRONT;
+}
+
 } // namespace
 
 struct Renderer::Impl {
   struct GpuMesh {
     GLuint vao = 0, vbo = 0, ebo = 0;
     GLuint posed_vao = 0; // the same triangles over skinned vertices (attributes set per draw)
+    GLenum cull = 0;      // GL_BACK / GL_FRONT for closed, consistently wound meshes, 0 = none
     int vertices = 0, triangles = 0, joints = 0, influences = 4;
     float height = 1.0f;
     bool alive = false;
@@ -324,6 +347,7 @@ struct Renderer::Impl {
     m.joints = std::max(nj, 1);
     m.influences = eight ? 8 : 4;
     m.height = std::max(ymax - ymin, 1e-3f);
+    m.cull = cull_mode(mesh);
     m.alive = true;
     gl.GenVertexArrays(1, &m.vao);
     gl.GenBuffers(1, &m.vbo);
@@ -568,6 +592,14 @@ struct Renderer::Impl {
         gl.Uniform3f(p.loc(gl, "u_body"), body.x, body.y, body.z);
         gl.Uniform1f(p.loc(gl, "u_ao_height"), 0.1f * m.height);
       }
+      if (!shadow_pass) {
+        if (m.cull) {
+          gl.Enable(GL_CULL_FACE);
+          gl.CullFace(m.cull);
+        } else {
+          gl.Disable(GL_CULL_FACE);
+        }
+      }
       gl.BindVertexArray(m.posed_vao);
       const GLsizei stride = sizeof(PosedVertex);
       auto at = [&](size_t field) { return reinterpret_cast<void*>(sl.posed + field); };
@@ -576,7 +608,8 @@ struct Renderer::Impl {
       gl.VertexAttribPointer(2, 4, GL_FLOAT, GL_FALSE, stride, at(offsetof(PosedVertex, overlay)));
       gl.DrawElements(GL_TRIANGLES, m.triangles * 3, GL_UNSIGNED_INT, nullptr);
     }
-    if (shadow_pass) gl.Disable(GL_CULL_FACE);
+    gl.Disable(GL_CULL_FACE);
+    gl.CullFace(GL_BACK);
   }
 
   void draw_lines(const View& v, const glm::mat4& vp, const LineBatch& batch) {
