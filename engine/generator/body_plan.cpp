@@ -152,25 +152,27 @@ void add_body_field(const BodyParams& P, const BodyLayout& L,
 
   // ---- Torso (root segment). ----
   const float hg = P.hip_girth, bg = P.belly_girth, cg = P.chest_girth, ng = P.neck_girth;
+  const float ts = L.torso_stretch;
   int torso_seg = fb.segment("torso", -1, 0, 0.06f);
   const Vec3 hips = J(Canon::Hips), spine = J(Canon::Spine), spine1 = J(Canon::Spine1),
              spine2 = J(Canon::Spine2);
   fb.add(torso_seg, Primitive::ellipsoid(Vec3(0, hips.y() - 0.015f, -0.01f),
-                                         Vec3(0.16f * hg, 0.105f, 0.105f * (0.5f + 0.5f * hg)),
+                                         Vec3(0.16f * hg, 0.105f * ts, 0.105f * (0.5f + 0.5f * hg)),
                                          oi(Canon::Hips)));
   for (float sx : {1.0f, -1.0f})
     fb.add(torso_seg,
            Primitive::ellipsoid(Vec3(sx * 0.065f * hg, legs - 0.005f, -0.055f * (0.6f + 0.4f * hg)),
                                 Vec3(0.075f, 0.085f, 0.07f) * hg, oi(Canon::Hips)));
   fb.add(torso_seg, Primitive::ellipsoid({0, spine.y() + 0.02f, 0.01f + 0.045f * (bg - 1.0f)},
-                                         {0.142f * (0.6f + 0.4f * bg), 0.115f, 0.098f * bg},
+                                         {0.142f * (0.6f + 0.4f * bg), 0.115f * ts, 0.098f * bg},
                                          oi(Canon::Spine)));
   const float cb = 0.5f * (cg + bg);
   fb.add(torso_seg, Primitive::ellipsoid(Vec3(0, spine1.y() + 0.03f, 0.0f + 0.02f * (bg - 1.0f)),
-                                         Vec3(0.15f * (0.6f + 0.4f * cb), 0.11f, 0.105f * cb),
+                                         Vec3(0.15f * (0.6f + 0.4f * cb), 0.11f * ts, 0.105f * cb),
                                          oi(Canon::Spine1)));
-  fb.add(torso_seg, Primitive::ellipsoid(Vec3(0, spine2.y() + 0.055f, 0.01f),
-                                         Vec3(0.163f * cg, 0.13f, 0.112f * cg), oi(Canon::Spine2)));
+  fb.add(torso_seg,
+         Primitive::ellipsoid(Vec3(0, spine2.y() + 0.055f, 0.01f),
+                              Vec3(0.163f * cg, 0.13f * ts, 0.112f * cg), oi(Canon::Spine2)));
   fb.add(torso_seg,
          Primitive::ellipsoid(Vec3(0, shoulder_y - 0.04f, -0.015f),
                               Vec3(shoulder_x - 0.01f, 0.065f, 0.085f * cg), oi(Canon::Spine2)));

@@ -46,6 +46,9 @@ struct BodyLayout {
   float hip_x = 0, shoulder_x = 0, shoulder_y = 0;
   float forearm_length = 0, forearm_bulge = 0; ///< forearm and its muscle ellipsoid length
   Vec3 clavicle_end[2];                        ///< outer end of each clavicle (left, right)
+  /// Vertical stretch of the torso's ellipsoids (1 in canonical layouts; a skeleton's torso
+  /// longer than its parameters' stretches them so they still overlap).
+  float torso_stretch = 1;
   float scale = 1;
 };
 

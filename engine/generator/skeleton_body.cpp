@@ -194,6 +194,7 @@ Character make_character_for_skeleton(const Asset& asset, const BodyParams& para
   L.torso = neck_y - L.legs;
   if (L.torso <= 0.1f)
     throw Error(file, "the skeleton's neck is not above its hips in the reference pose");
+  L.torso_stretch = std::max(1.0f, L.torso / (0.53f * P.torso_ratio));
   auto& W = L.joints;
   W[ci(Canon::Hips)] = Vec3(0, L.legs + 0.08f * L.torso, -0.005f);
   W[ci(Canon::Spine)] = Vec3(0, L.legs + 0.25f * L.torso, -0.01f);
