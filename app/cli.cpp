@@ -1,5 +1,7 @@
 #include "app/cli.h"
 
+#include <cmath>
+
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -38,9 +40,9 @@ ArgParser& ArgParser::option(const std::string& name, const std::string& metavar
                      try {
                        size_t used = 0;
                        *out = std::stod(v, &used);
-                       if (used != v.size()) throw std::invalid_argument(v);
+                       if (used != v.size() || !std::isfinite(*out)) throw std::invalid_argument(v);
                      } catch (const std::exception&) {
-                       throw UsageError(name + " expects a number, got '" + v + "'");
+                       throw UsageError(name + " expects a finite number, got '" + v + "'");
                      }
                    }});
   return *this;
@@ -76,8 +78,8 @@ ArgParser& ArgParser::multi(const std::string& name, const std::string& metavar,
   return *this;
 }
 
-ArgParser& ArgParser::positional(const std::string& name, const std::string& help,
-                                 std::string* out, bool required) {
+ArgParser& ArgParser::positional(const std::string& name, const std::string& help, std::string* out,
+                                 bool required) {
   pos_.push_back({name, help, out, required});
   return *this;
 }
@@ -104,7 +106,8 @@ bool ArgParser::parse(int argc, char** argv) {
         value = a.substr(eq + 1);
         has_value = true;
       }
-      auto it = std::find_if(opts_.begin(), opts_.end(), [&](const Opt& o) { return o.name == name; });
+      auto it =
+          std::find_if(opts_.begin(), opts_.end(), [&](const Opt& o) { return o.name == name; });
       if (it == opts_.end()) throw UsageError("unknown option " + name);
       if (it->is_flag) {
         if (has_value) throw UsageError(name + " takes no value");
@@ -155,7 +158,9 @@ static double now_seconds() {
 ProgressBar::ProgressBar(std::string label, bool quiet)
     : label_(std::move(label)), quiet_(quiet), tty_(isatty(2)), start_(now_seconds()) {}
 
-ProgressBar::~ProgressBar() { finish(); }
+ProgressBar::~ProgressBar() {
+  finish();
+}
 
 bool ProgressBar::update(double fraction, const std::string& stage) {
   if (quiet_) return true;

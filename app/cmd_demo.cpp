@@ -1,77 +1,95 @@
-// tactile demo: for now, the info report on a bundled character (later issues replace this
-// with the retargeting demo). Looks for assets/*.glb in the source tree first, then for the
-// shared data characters ($TACTILE_DATA, else the folder configured at build time).
+// tactile demo: the bundled retarget (the generated `average` source doing hands-on-hips onto
+// the generated `bulky` target). With a display it opens the viewer on it, already retargeted
+// with the best method available; without one (or when no window can be opened) it renders
+// `copy` beside that method to demo.mp4 offscreen and prints the metrics table and the path.
 #include "app/cli.h"
-#include "app/info_report.h"
 #include "engine/core/error.h"
 
-#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <string>
+#include <vector>
 
+namespace tactile::cli {
 namespace {
 
 namespace fs = std::filesystem;
 
-std::vector<std::string> files_with(const fs::path& dir, std::initializer_list<const char*> exts,
-                                    bool recursive) {
-  std::vector<std::string> out;
-  std::error_code ec;
-  if (!fs::is_directory(dir, ec)) return out;
-  auto take = [&](const fs::directory_entry& e) {
-    if (!e.is_regular_file()) return;
-    for (const char* x : exts)
-      if (e.path().extension() == x) out.push_back(e.path().string());
-  };
-  if (recursive)
-    for (const auto& e : fs::recursive_directory_iterator(dir, ec))
-      take(e);
-  else
-    for (const auto& e : fs::directory_iterator(dir, ec))
-      take(e);
-  std::sort(out.begin(), out.end());
-  return out;
+const Command& command(const std::string& name) {
+  for (const Command& c : registry())
+    if (c.name == name) return c;
+  throw Error("internal error: no '" + name + "' command in this build");
+}
+
+int call(const std::string& name, std::vector<std::string> args) {
+  args.insert(args.begin(), name);
+  std::vector<char*> argv;
+  for (auto& a : args)
+    argv.push_back(a.data());
+  argv.push_back(nullptr);
+  return command(name).run(int(args.size()), argv.data());
+}
+
+bool have_display() {
+  for (const char* v : {"DISPLAY", "WAYLAND_DISPLAY"})
+    if (const char* d = std::getenv(v); d && *d) return true;
+  return false;
 }
 
 int run_demo(int argc, char** argv) {
-  using namespace tactile;
-  bool as_json = false;
-  cli::ArgParser args("demo", "[--json]",
-                      "Shows `tactile info` for a bundled character: the first assets/*.glb of\n"
-                      "the source tree, else the shared data characters (TACTILE_DATA or the\n"
-                      "folder configured at build time; the GDQuest mannequin first).");
-  args.flag("--json", "print the report as JSON", &as_json);
-  if (!args.parse(argc, argv)) return 0;
+  std::string out = "demo.mp4", method, motion = "hands-on-hips", target = "bulky";
+  bool offscreen = false;
+  int frames = 0;
+  ArgParser p("demo", "[--offscreen] [--out demo.mp4] [--method M] [--motion NAME] [--target NAME]",
+              "The bundled retarget: the generated `average` character performing a contact\n"
+              "motion (assets/motions/) onto a generated target (assets/characters/). With a\n"
+              "display: the viewer, already retargeted. Without one (or with --offscreen):\n"
+              "copy beside the method rendered to --out, then the metrics table and the path.\n"
+              "The method defaults to network+eso when the bundled network weights exist, else\n"
+              "optimize.");
+  p.option("--out", "OUT.mp4", "offscreen video (default demo.mp4 in the current folder)", &out)
+      .option("--method", "M", "the method shown beside copy", &method)
+      .option("--motion", "NAME", "bundled motion (default hands-on-hips)", &motion)
+      .option("--target", "NAME", "bundled target: slim, bulky or child (default bulky)", &target)
+      .option("--frames", "N", "offscreen: only the first N frames (default: the whole clip)",
+              &frames)
+      .flag("--offscreen", "render the video even when a display is present", &offscreen);
+  if (!p.parse(argc, argv)) return 0;
+  if (frames < 0) throw UsageError("--frames must be positive");
 
   const fs::path assets = fs::path(TACTILE_SOURCE_DIR) / "assets";
-  std::string chosen, from;
-  if (auto a = files_with(assets, {".glb"}, false); !a.empty()) {
-    chosen = a.front();
-    from = "bundled assets";
-  } else {
-    const char* env = std::getenv("TACTILE_DATA");
-    const fs::path data = env ? fs::path(env) : fs::path(TACTILE_SHARED_DATA);
-    const fs::path preferred = data / "characters/gdquest_mannequiny/mannequiny-0.3.0.glb";
-    std::error_code ec;
-    if (fs::exists(preferred, ec))
-      chosen = preferred.string();
-    else if (auto c = files_with(data / "characters", {".glb", ".gltf"}, true); !c.empty())
-      chosen = c.front();
-    from = "shared data (" + data.string() + ")";
-    if (chosen.empty())
-      throw Error("no character to show: no " + (assets / "*.glb").string() +
-                  " and no characters in " + data.string() + " (set TACTILE_DATA)");
+  const fs::path source = assets / "motions" / (motion + ".glb");
+  const fs::path tgt = assets / "characters" / (target + ".glb");
+  for (const fs::path& f : {source, tgt})
+    if (!fs::exists(f))
+      throw Error(f.string(), "bundled asset missing (regenerate with ./tactile.sh assets)");
+  if (method.empty())
+    method = fs::exists(assets / "network" / "tactile-net.bin") ? "network+eso" : "optimize";
+
+  if (have_display() && !offscreen) {
+    std::fprintf(stderr, "tactile demo: opening the viewer on %s -> %s (%s)\n",
+                 source.filename().c_str(), tgt.filename().c_str(), method.c_str());
+    try {
+      return call("view", {"--source", source.string(), "--target", tgt.string(), "--set",
+                           "method=" + method});
+    } catch (const Error& e) {
+      std::fprintf(stderr, "tactile demo: the viewer could not start (%s); rendering instead\n",
+                   e.what());
+    }
   }
-  std::fprintf(stderr, "tactile demo: %s from %s\n", chosen.c_str(), from.c_str());
-  const auto info = app::info_for_file(chosen);
-  if (as_json)
-    std::printf("%s\n", info.dump(2).c_str());
-  else
-    std::fputs(app::info_text(info).c_str(), stdout);
-  return 0;
+  std::fprintf(stderr, "tactile demo: rendering %s -> %s, copy beside %s, to %s\n",
+               source.filename().c_str(), tgt.filename().c_str(), method.c_str(), out.c_str());
+  std::vector<std::string> args = {"--source",  source.string(),  "--target", tgt.string(),
+                                   "--methods", "copy," + method, "--out",    out};
+  if (frames > 0) args.insert(args.end(), {"--frames", std::to_string(frames)});
+  const int rc = call("render", args);
+  if (rc == 0) std::printf("demo video: %s\n", fs::absolute(out).c_str());
+  return rc;
 }
 
 } // namespace
 
-TACTILE_COMMAND("demo", "show the info report of a bundled character (for now)", run_demo);
+TACTILE_COMMAND("demo", "the bundled retarget: the viewer with a display, else demo.mp4", run_demo);
+
+} // namespace tactile::cli

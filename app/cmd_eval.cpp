@@ -86,7 +86,7 @@ int run(int argc, char** argv) {
       "Table 1 (methods x metrics, mean over cases) plus per-case rows. CASES.json is a\n"
       "list of {\"name\", \"source\", \"motion\" or \"clip\", \"target\"}, paths relative to it.");
   p.option("--cases", "FILE", "the cases (JSON list)", &cases_path)
-      .multi("--methods", "LIST", "comma-separated methods (default copy,copy-ik)",
+      .multi("--methods", "LIST", "comma-separated methods (default copy,copy-ik,optimize)",
              &methods, true)
       .option("--json", "OUT", "write the table and per-case metrics as JSON", &json_out)
       .option("--markdown", "OUT", "write the table as Markdown", &md_out)
@@ -94,7 +94,7 @@ int run(int argc, char** argv) {
   sf.declare(p, false);
   if (!p.parse(argc, argv)) return 0;
   if (cases_path.empty()) throw UsageError("--cases is required");
-  if (methods.empty()) methods = {"copy", "copy-ik"};
+  if (methods.empty()) methods = {"copy", "copy-ik", "optimize"};
   std::vector<RetargetSettings> settings;
   for (const auto& m : methods) {
     RetargetSettings s = sf.apply();

@@ -6,6 +6,7 @@
 #include "engine/io/io.h"
 #include "retarget/pipeline/retargeter.h"
 
+#include <cmath>
 #include <cstdio>
 
 namespace tactile::cli {
@@ -84,11 +85,16 @@ int run(int argc, char** argv) {
     write_file_atomic(report, report_json(in, source, target, r, rt).dump(2) + "\n");
   std::printf("%s: %d frames, %s, %.1f frames/s\n", out.c_str(), r.motion.frames,
               method_name(settings.method), r.frames_per_second);
-  if (r.has_metrics)
-    std::printf("penetration %.5f  contact_error %.5f  foot_accuracy %.3f  position_error %.5f  "
+  if (r.has_metrics) {
+    // contact_error is undefined (NaN, null in the report) when no frame has a contact.
+    char contact[32] = "n/a (no contact frames)";
+    if (std::isfinite(r.metrics.contact_error))
+      std::snprintf(contact, sizeof contact, "%.5f", r.metrics.contact_error);
+    std::printf("penetration %.5f  contact_error %s  foot_accuracy %.3f  position_error %.5f  "
                 "penetration_rate %.4f\n",
-                r.metrics.penetration, r.metrics.contact_error, r.metrics.foot_accuracy,
-                r.metrics.position_error, r.metrics.penetration_rate);
+                r.metrics.penetration, contact, r.metrics.foot_accuracy, r.metrics.position_error,
+                r.metrics.penetration_rate);
+  }
   return 0;
 }
 

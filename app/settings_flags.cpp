@@ -69,9 +69,9 @@ void apply_setting(RetargetSettings& s, const std::string& kv) {
     try {
       size_t used = 0;
       out = std::stod(value, &used);
-      if (used != value.size()) throw std::invalid_argument(value);
+      if (used != value.size() || !std::isfinite(out)) throw std::invalid_argument(value);
     } catch (const std::exception&) {
-      throw UsageError("setting " + key + " expects a number, got '" + value + "'");
+      throw UsageError("setting " + key + " expects a finite number, got '" + value + "'");
     }
   };
   if (key == "method")

@@ -9,7 +9,9 @@ namespace tactile {
 /// Weights of E_full(t) = lambda E_j2j + beta E_int + gamma E_foot + E_weak + omega E_ee,
 /// E_weak = rho sum_j |theta_B - theta_A|^2 + |o_B - o_A->B|^2 (paper Eq. 1-9).
 struct EnergyWeights {
-  double lambda = 1.0;            ///< self-contact (E_j2j)
+  /// self-contact (E_j2j, in m^2: a 1 cm gap costs 1e-4, so the term needs a large weight to
+  /// hold contacts against E_int and E_weak; 1000 measured, see README "Choosing the weights")
+  double lambda = 1000.0;
   double beta = 1.0;              ///< interpenetration (E_int)
   double gamma = 1.0;             ///< foot contact (E_foot)
   double omega = 1.0;             ///< end-effector velocities (E_ee)

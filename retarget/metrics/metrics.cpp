@@ -133,11 +133,11 @@ Metrics compute_metrics(const MetricsCase& in, const MetricsSettings& settings,
   ps.weighting.geodesic = settings.geodesic;
   ps.weighting.strength = settings.geodesic_strength;
   ps.geodesic.landmarks = settings.geodesic_landmarks;
-  PenetrationEnergy energy(normalized, ps,
-                           motion_penetration_rule(*in.target_rig, normalized.triangles,
-                                                   settings.skip_adjacent_hops,
-                                                   settings.ignore_rest_intersections),
-                           stages.sub(0.45, 0.55));
+  PenetrationEnergy energy(
+      normalized, ps,
+      motion_penetration_rule(*in.target_rig, normalized.positions, normalized.triangles,
+                              settings.skip_adjacent_hops, settings.ignore_rest_intersections),
+      stages.sub(0.45, 0.55));
   PenetrationRate rate(tgt, *in.target_rig, settings.rate_margin,
                        settings.ignore_rest_intersections);
 

@@ -6,10 +6,10 @@
 //  - Each triangle belongs to its dominant canonical owner (vertex_groups.h
 //    dominant_triangle_owners); a triangle with no canonical weight is "static" (one extra
 //    group).
-//  - Pairs whose owners are at most `skip_adjacent_hops` bones apart on the character's
-//    canonical tree (vertex_groups.h canonical_bone_hops) are not
-//    tested: 0 = the same bone, 1 = parent and child (elbow, knee), 2 = also e.g. upper arm and
-//    chest (armpit), thigh and thigh (crotch). Static triangles are tested against everything.
+//  - Adjacent bone pairs are not tested (retarget/contacts/adjacent_bones.h): parent and
+//    child (elbow, knee) always; bones two apart (upper arm and chest, thigh and thigh) only
+//    when they lie on separate pieces of the mesh. Static triangles are tested against
+//    everything.
 //  - Pairs that already intersect in the reference (bind) pose are dropped (overlapping pieces
 //    of a character made of separate meshes, e.g. KayKit's arms sunk into the body).
 #pragma once
@@ -27,7 +27,8 @@ namespace tactile {
 /// The pair rule above for PenetrationEnergy. skip_adjacent_hops = -1 tests every pair;
 /// ignore_rest = false keeps the reference-pose intersections.
 PenetrationEnergy::PairRule
-motion_penetration_rule(const CanonRig& rig, const std::vector<std::array<uint32_t, 3>>& triangles,
+motion_penetration_rule(const CanonRig& rig, const std::vector<Vec3>& positions,
+                        const std::vector<std::array<uint32_t, 3>>& triangles,
                         int skip_adjacent_hops = 2, bool ignore_rest = true);
 
 } // namespace tactile

@@ -3,6 +3,8 @@
 #include "engine/core/error.h"
 #include "engine/geometry/geodesic.h"
 #include "retarget/canon/foot_ik.h"
+#include "retarget/torch/frame_optimizer.h"
+#include "retarget/torch/network.h"
 
 namespace tactile {
 
@@ -11,11 +13,58 @@ struct MethodRunner::Impl {
   const Character& target;
   const CanonRig& source_rig;
   const CanonRig& target_rig;
+  std::unique_ptr<FrameOptimizer> optimizer;
+  std::shared_ptr<const GeodesicTable> geodesic;
+  std::vector<SourceFrame> source_frames_cache;
+  std::unique_ptr<NetworkRetargeter> network;
+  std::string network_path;
+
+  const std::vector<SourceFrame>& frames(const MethodInputs& in) {
+    if (source_frames_cache.size() != in.source_poses.size())
+      source_frames_cache = source_frames(source_rig, target_rig, in.source_poses);
+    return source_frames_cache;
+  }
+
+  FrameOptimizer& get_optimizer(const RetargetSettings& s) {
+    if (!target.has_mesh()) throw Error(target.source_path, "optimize needs a target mesh");
+    if (!geodesic && s.weights.geodesic && s.weights.geodesic_strength > 0)
+      geodesic = std::make_shared<GeodesicTable>(target.mesh);
+    if (!optimizer)
+      optimizer = std::make_unique<FrameOptimizer>(target, target_rig, source_rig, s,
+                                                   FrameOptimizerOptions{}, geodesic);
+    else
+      optimizer->set_settings(s);
+    return *optimizer;
+  }
+
+  NetworkRetargeter& get_network(const RetargetSettings& s) {
+    if (!target.has_mesh())
+      throw Error(target.source_path, "the network methods need a target mesh");
+    const std::string path =
+        s.network_weights.empty() ? default_network_weights() : s.network_weights;
+    if (!network || network_path != path) {
+      // geodesic may be null: the network then builds its own table on the first ESO frame.
+      network = std::make_unique<NetworkRetargeter>(path, source_rig, target, target_rig, geodesic);
+      network_path = path;
+    }
+    return *network;
+  }
+
+  FrameInputs inputs(const MethodInputs& in, int t, const CanonPose* previous) {
+    FrameInputs fi;
+    fi.source = frames(in)[t];
+    for (const auto& p : in.target_pairs[t])
+      fi.contacts.emplace_back(p.a, p.b);
+    for (int j = 0; j < 4; ++j)
+      fi.foot_contact[j] = in.contacts.feet.flags[t][j] != 0;
+    fi.previous = previous;
+    return fi;
+  }
 };
 
 MethodRunner::MethodRunner(const Character& source, const Character& target,
                            const CanonRig& source_rig, const CanonRig& target_rig)
-    : impl_(new Impl{source, target, source_rig, target_rig}) {}
+    : impl_(new Impl{source, target, source_rig, target_rig, nullptr, nullptr, {}, nullptr, {}}) {}
 
 MethodRunner::~MethodRunner() = default;
 
@@ -32,24 +81,41 @@ std::vector<CanonPose> MethodRunner::run(const RetargetSettings& settings, const
     fix_feet(I.target_rig, san_foot_contacts(I.source_rig, src), out);
     break;
   }
-  case Method::Optimize:
-    throw Error("method optimize: the per-frame optimiser (retarget/torch) is not in this "
-                "build yet");
+  case Method::Optimize: {
+    FrameOptimizer& opt = I.get_optimizer(settings);
+    const auto& sf = I.frames(in);
+    for (int t = 0; t < n; ++t) {
+      const CanonPose* prev = t > 0 ? &out[t - 1] : nullptr;
+      CanonPose warm = t > 0 ? warm_start_from(out[t - 1], sf[t - 1], sf[t]) : in.copy_poses[0];
+      out[t] = opt.solve(I.inputs(in, t, prev), warm);
+      if ((t & 3) == 0) report_progress(progress, double(t + 1) / n, "optimize");
+    }
+    break;
+  }
   case Method::Network:
   case Method::NetworkEso:
-  case Method::NetworkIk:
-    throw Error(std::string("method ") + method_name(settings.method) +
-                " needs trained network weights, which this build does not have yet");
+  case Method::NetworkIk: {
+    NetworkRetargeter& net = I.get_network(settings);
+    std::vector<FrameInputs> fi(static_cast<size_t>(n));
+    for (int t = 0; t < n; ++t)
+      fi[size_t(t)] = I.inputs(in, t, nullptr); // the network keeps its own previous output
+    std::vector<CanonPose> src(in.source_poses.begin(), in.source_poses.begin() + n);
+    out = net.run(src, fi, float(in.contacts.fps), settings, progress);
+    break;
+  }
   }
   report_progress(progress, 1.0, method_name(settings.method));
   return out;
 }
 
 CanonPose MethodRunner::solve_frame(const RetargetSettings& settings, const MethodInputs& in, int t,
-                                    const CanonPose* /*previous*/, const CanonPose& /*warm*/) {
+                                    const CanonPose* previous, const CanonPose& warm) {
+  Impl& I = *impl_;
   switch (settings.method) {
   case Method::Copy:
     return in.copy_poses[t];
+  case Method::Optimize:
+    return I.get_optimizer(settings).solve(I.inputs(in, t, previous), warm);
   default: {
     // Whole-clip methods (foot IK needs the runs around t): run up to t and take frame t.
     MethodInputs upto{in.source_poses, in.copy_poses, in.contacts, in.target_pairs,

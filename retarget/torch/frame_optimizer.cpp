@@ -1,5 +1,7 @@
 #include "retarget/torch/frame_optimizer.h"
 
+#include "retarget/contacts/adjacent_bones.h"
+
 #include "engine/core/error.h"
 #include "engine/geometry/collision.h"
 #include "retarget/penetration/cone_field.h"
@@ -9,6 +11,7 @@
 #include <chrono>
 #include <cmath>
 #include <iterator>
+#include <limits>
 #include <optional>
 
 // OpenBLAS's own thread count (libtorch's BLAS here): its worker threads spin-wait with
@@ -177,6 +180,7 @@ struct FrameOptimizer::Impl {
       std::vector<int> groups(triangle_owner);
       for (int& g : groups)
         if (g < 0) g = kCanonCount; // static triangles: one group tested against all
+      mesh = target.mesh;
       detector.emplace(target.mesh.positions, target.mesh.triangles, std::move(groups),
                        group_filter());
       rest_pose = target.mesh.positions;
@@ -191,13 +195,15 @@ struct FrameOptimizer::Impl {
     if (target.has_mesh()) mesh = target.mesh;
   }
 
-  // Groups = canonical owners; pairs of bones within skip_adjacent_hops are not tested.
+  // Groups = canonical owners; adjacent bone pairs (retarget/contacts/adjacent_bones.h) are
+  // not tested.
   GroupFilter group_filter() const {
     GroupFilter f = GroupFilter::all(kCanonCount + 1);
-    if (options.skip_adjacent_hops >= 0)
-      for (int a = 0; a < kCanonCount; ++a)
-        for (int b = 0; b < kCanonCount; ++b)
-          if (hops[a][b] <= options.skip_adjacent_hops) f.allow(a, b, false);
+    const BonePairTable skip = skipped_bone_pairs(hops, mesh.positions, triangles, triangle_owner,
+                                                  options.skip_adjacent_hops);
+    for (int a = 0; a < kCanonCount; ++a)
+      for (int b = 0; b < kCanonCount; ++b)
+        if (skip[a][b]) f.allow(a, b, false);
     return f;
   }
 
@@ -346,6 +352,18 @@ struct FrameOptimizer::Impl {
     auto local_of = [&](const Tensor& a) {
       return torch::matmul(st.warm_rot, energy::axis_angle_to_matrix(a));
     };
+    // The best iterate by its true E_full, i.e. evaluated with the pairs detected at that very
+    // pose: the warm start, each re-detection point and (verify_final) the last iterate.
+    bool fresh = false; // pairs were just detected at the current parameters
+    double best_e = std::numeric_limits<double>::infinity();
+    Tensor best_aa, best_ob;
+    auto consider = [&](double e) {
+      if (e < best_e) {
+        best_e = e;
+        best_aa = aa.detach().clone();
+        best_ob = ob.detach().clone();
+      }
+    };
     // One energy + gradient evaluation (timed).
     auto evaluate_grad = [&]() {
       Clock::time_point t0 = Clock::now();
@@ -353,12 +371,14 @@ struct FrameOptimizer::Impl {
       Tensor e = energy::e_full(terms(st, local, st.prev_hips + ob), settings.weights).sum();
       e.backward();
       ++stats.evaluations;
+      if (fresh) consider(e.item<double>()), fresh = false;
       stats.energy_seconds += seconds_since(t0);
       return e;
     };
     auto detect_now = [&]() {
       torch::NoGradGuard ng;
       detect(st, in, local_of(aa), st.prev_hips + ob);
+      fresh = true;
     };
     auto grad_small = [&]() {
       double g =
@@ -422,10 +442,25 @@ struct FrameOptimizer::Impl {
       }
     }
     torch::NoGradGuard ng;
+    if (options.verify_final) {
+      detect_now();
+      Clock::time_point t0 = Clock::now();
+      consider(energy::e_full(terms(st, local_of(aa), st.prev_hips + ob), settings.weights)
+                   .sum()
+                   .item<double>());
+      stats.energy_seconds += seconds_since(t0);
+      aa.copy_(best_aa);
+      ob.copy_(best_ob);
+      stats.energy_end = best_e;
+    } else {
+      stats.energy_end =
+          energy::e_full(terms(st, local_of(aa), st.prev_hips + ob), settings.weights)
+              .sum()
+              .item<double>();
+    }
+    if (options.verify_final && best_e >= stats.energy_start) return warm; // no improvement
     Tensor local = local_of(aa);
     Tensor hips = st.prev_hips + ob;
-    stats.energy_end =
-        energy::e_full(terms(st, local, hips), settings.weights).sum().item<double>();
     CanonPose out = energy::pose_from_tensors(local[0], hips[0]);
     for (int k = 0; k < kCanonCount; ++k)
       if (!target_rig.present[k]) out.local[k] = Quat::Identity();

@@ -30,7 +30,7 @@ enum class FrameSolver { Adam, Lbfgs };
 
 /// Tuning of the per-frame optimiser beyond RetargetSettings (iterations, step, weights).
 struct FrameOptimizerOptions {
-  /// Adam (measured default, see the report in retarget/torch/README.md) or L-BFGS
+  /// Adam (measured default, see the report in retarget/torch/ENERGY.md) or L-BFGS
   /// (strong-Wolfe line search, lr 1; `iterations` then bounds the energy evaluations, up to
   /// the few extra ones a line search may take to finish its step; `step` is unused).
   FrameSolver solver = FrameSolver::Adam;
@@ -38,20 +38,24 @@ struct FrameOptimizerOptions {
   int redetect_every = 10;
   /// The root velocity's Adam step is step * root_step_scale (metres per frame vs radians).
   double root_step_scale = 0.1;
+  /// Re-detect collisions on the last iterate and return the best of the warm start, the
+  /// re-detection points and the last iterate by their true E_full (pairs detected at that
+  /// pose), so a solve never returns a pose worse than its warm start. Costs one detection.
+  bool verify_final = true;
   /// Stop when every gradient component is below this (energy units per radian / metre).
   double gradient_tolerance = 1e-6;
   /// Triangle pairs that already intersect in the reference (bind) pose are not penetrations
   /// to remove (overlapping mesh parts at the shoulders, hips, clothing): skip them in E_int.
   bool ignore_rest_intersections = true;
-  /// Skip colliding pairs whose triangles belong (dominant skinning weight) to canonical bones
-  /// at most this many bones apart on the target's skeleton (0: same bone; 1: also parent and
-  /// child, e.g. elbow, knee; 2: also e.g. upper arm-chest (armpit), thigh-thigh (crotch)); -1
-  /// keeps every pair. The geodesic weights of Eq. 5 do this for one connected mesh; meshes
-  /// built from overlapping per-segment pieces (the GDQuest mannequin: ~1500 such pairs in
-  /// every pose) need it, since their pieces are geodesically "far" (weight 1).
+  /// Adjacent bone pairs not tested in E_int (retarget/contacts/adjacent_bones.h, the rule
+  /// the network and the penetration metric share): pairs of canonical bones at most this many
+  /// apart on the target's skeleton, except pairs two apart on one connected piece of the mesh
+  /// (there the geodesic weights of Eq. 5 soften the folds, so an upper arm sinking into a
+  /// bulky torso is penalised); -1 keeps every pair. Characters made of overlapping pieces
+  /// (the GDQuest mannequin: ~1500 such pairs in every pose) need the skip.
   int skip_adjacent_hops = 2;
   /// Intra-op threads of LibTorch and of OpenBLAS (process-wide; TOOLCHAIN.md pitfall 7); 0
-  /// leaves them as they are. 1 is the measured best at batch 1 (see the README): the ops are
+  /// leaves them as they are. 1 is the measured best at batch 1 (see ENERGY.md): the ops are
   /// too small to split and the idle workers spin. Collision detection uses both cores anyway.
   int threads = 1;
 };
@@ -62,7 +66,7 @@ struct FrameSolveStats {
   int evaluations = 0;       ///< energy + gradient evaluations
   int detections = 0;        ///< collision detections
   double energy_start = 0;   ///< E_full of the warm start (with the first detection's pairs)
-  double energy_end = 0;     ///< E_full of the returned pose (pairs of the last detection)
+  double energy_end = 0;     ///< E_full of the returned pose (verify_final: its own pairs)
   int colliding_pairs = 0;   ///< pairs of the last detection
   int skinned_vertices = 0;  ///< largest differentiable skinning subset over the detections
   double detect_seconds = 0; ///< wall time in collision detection and subset building
@@ -123,7 +127,7 @@ private:
 CanonPose warm_start_from(const CanonPose& previous_solution, const SourceFrame& previous_source,
                           const SourceFrame& source);
 /// Variant that keeps the previous solution's rotations as they are (measured worse, kept for
-/// the comparison in retarget/torch/README.md).
+/// the comparison in retarget/torch/ENERGY.md).
 CanonPose warm_start_previous(const CanonPose& previous_solution, const SourceFrame& source);
 
 } // namespace tactile

@@ -1,5 +1,7 @@
 #include "retarget/torch/network_collisions.h"
 
+#include "retarget/contacts/adjacent_bones.h"
+
 #include "engine/core/error.h"
 #include "retarget/penetration/cone_field.h"
 
@@ -73,11 +75,13 @@ EnergyCollisions::EnergyCollisions(const Character& target, const CanonRig& rig,
   for (int& g : groups)
     if (g < 0) g = kCanonCount; // static triangles: one group tested against all
   GroupFilter filter = GroupFilter::all(kCanonCount + 1);
-  if (skip_adjacent_hops >= 0) {
-    auto hops = bone_hops(rig);
+  {
+    const BonePairTable skip =
+        skipped_bone_pairs(bone_hops(rig), target.mesh.positions, triangles_,
+                           triangle_owners(rig, triangles_), skip_adjacent_hops);
     for (int a = 0; a < kCanonCount; ++a)
       for (int b = 0; b < kCanonCount; ++b)
-        if (hops[a][b] <= skip_adjacent_hops) filter.allow(a, b, false);
+        if (skip[a][b]) filter.allow(a, b, false);
   }
   detector_.emplace(target.mesh.positions, target.mesh.triangles, std::move(groups), filter);
   if (ignore_rest_intersections) {

@@ -143,14 +143,21 @@ TEST_CASE("tactile info --map applies a JSON override and reports its errors", "
   CHECK(out.find("no_such_joint") != std::string::npos);
 }
 
-TEST_CASE("tactile demo shows a bundled or shared character", "[app]") {
-  std::string out;
-  const int rc = run_command(tactile_cmd("demo"), &out);
-  if (rc != 0 && !have_shared_data()) TACTILE_SKIP("no assets/*.glb and no shared data");
-  INFO(out);
-  CHECK(rc == 0);
-  CHECK(out.find("tactile demo: ") != std::string::npos);
-  CHECK(out.find("humanoid   ") != std::string::npos);
+TEST_CASE("tactile demo without a display renders the bundled retarget to a video", "[app]") {
+  TempDir dir;
+  const std::string out = dir.file("demo.mp4");
+  std::string log;
+  const int rc =
+      run_command("env -u DISPLAY -u WAYLAND_DISPLAY " +
+                      tactile_cmd("demo --frames 4 --method copy-ik --out '" + out + "'"),
+                  &log);
+  INFO(log);
+  REQUIRE(rc == 0);
+  CHECK(log.find("copy beside copy-ik") != std::string::npos);
+  CHECK(log.find("demo video: ") != std::string::npos);
+  CHECK(std::filesystem::file_size(out) > 1000);
+  CHECK(run_command(tactile_cmd("demo --motion no-such-motion --offscreen"), &log) == 1);
+  CHECK(log.find("no-such-motion.glb") != std::string::npos);
 }
 
 TEST_CASE("tactile bench io --json prints named figures", "[app]") {

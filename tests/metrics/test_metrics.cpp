@@ -241,7 +241,9 @@ TEST_CASE("penetration pairs: bone hops and owners on the test body", "[metrics]
       sparse.present[ci(Canon::Spine2)] = false;
   CHECK(canonical_bone_hops(sparse)[ci(Canon::LeftArm)][ci(Canon::Hips)] == 2);
   CHECK(canonical_bone_hops(sparse)[ci(Canon::Spine1)][ci(Canon::Hips)] == 0);
-  CHECK_THROWS_AS(motion_penetration_rule(rig, b.character.mesh.triangles, -2), Error);
+  CHECK_THROWS_AS(
+      motion_penetration_rule(rig, b.character.mesh.positions, b.character.mesh.triangles, -2),
+      Error);
 }
 
 // KayKit Barbarian is made of separate overlapping pieces (arms and legs sunk into the body,

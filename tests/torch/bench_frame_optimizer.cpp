@@ -150,11 +150,24 @@ void add(EnergyBreakdown& sum, const EnergyBreakdown& e) {
   sum.total += e.total, sum.colliding_pairs += e.colliding_pairs;
 }
 
-void print_row(const std::string& name, double fps, const EnergyBreakdown& s, int n,
+// Jitter: mean over frames t >= 2 and canonical joints of |p_t - 2 p_t-1 + p_t-2| in mm.
+double acceleration_mm(const CanonRig& rig, const std::vector<CanonPose>& poses) {
+  double sum = 0;
+  int n = 0;
+  std::vector<CanonWorld> w;
+  for (const CanonPose& p : poses)
+    w.push_back(canon_fk(rig, p));
+  for (size_t t = 2; t < w.size(); ++t)
+    for (int k = 0; k < kCanonCount; ++k, ++n)
+      sum += (w[t].pos[k] - 2 * w[t - 1].pos[k] + w[t - 2].pos[k]).norm();
+  return n ? 1000 * sum / n : 0;
+}
+
+void print_row(const std::string& name, double fps, const EnergyBreakdown& s, int n, double acc,
                const std::string& extra) {
-  std::printf("%-22s %8.2f  %10.4g %10.4g %10.4g %10.4g %10.4g %10.4g %10.4g %7.1f  %s\n",
+  std::printf("%-22s %8.2f  %10.4g %10.4g %10.4g %10.4g %10.4g %10.4g %10.4g %7.1f %7.2f  %s\n",
               name.c_str(), fps, s.total / n, s.j2j / n, s.penetration / n, s.foot / n,
-              s.weak_rotation / n, s.weak_root / n, s.ee / n, double(s.colliding_pairs) / n,
+              s.weak_rotation / n, s.weak_root / n, s.ee / n, double(s.colliding_pairs) / n, acc,
               extra.c_str());
 }
 
@@ -178,7 +191,7 @@ TEST_CASE("bench: per-frame optimiser on wash-self -> mannequin", "[.bench][torc
 
   std::vector<Config> configs;
   auto cfg = [&](std::string name, FrameSolver s, int threads, int redetect, bool carry,
-                 int iters = 30) {
+                 int iters = 30, bool verify = true) {
     Config k;
     k.name = std::move(name);
     k.options.solver = s;
@@ -186,22 +199,25 @@ TEST_CASE("bench: per-frame optimiser on wash-self -> mannequin", "[.bench][torc
     k.options.redetect_every = redetect;
     k.carry = carry;
     k.iterations = iters;
+    k.options.verify_final = verify;
     configs.push_back(k);
   };
   cfg("adam", FrameSolver::Adam, 1, 10, true);
+  cfg("adam-noverify", FrameSolver::Adam, 1, 10, true, 30, false);
   cfg("adam-2threads", FrameSolver::Adam, 2, 10, true);
   cfg("adam-detect-once", FrameSolver::Adam, 1, 0, true);
   cfg("adam-detect-5", FrameSolver::Adam, 1, 5, true);
   cfg("adam-warm-previous", FrameSolver::Adam, 1, 10, false);
   cfg("adam-100", FrameSolver::Adam, 1, 10, true, 100);
   cfg("lbfgs", FrameSolver::Lbfgs, 1, 10, true);
+  cfg("lbfgs-noverify", FrameSolver::Lbfgs, 1, 10, true, 30, false);
   cfg("lbfgs-detect-once", FrameSolver::Lbfgs, 1, 0, true);
   cfg("lbfgs-100", FrameSolver::Lbfgs, 1, 25, true, 100);
   std::string only =
       std::getenv("TACTILE_BENCH_CONFIGS") ? std::getenv("TACTILE_BENCH_CONFIGS") : "";
 
-  std::printf("\n%-22s %8s  %10s %10s %10s %10s %10s %10s %10s %7s\n", "config", "frames/s",
-              "E_full", "E_j2j", "E_int", "E_foot", "rot", "root", "E_ee", "pairs");
+  std::printf("\n%-22s %8s  %10s %10s %10s %10s %10s %10s %10s %7s %7s\n", "config", "frames/s",
+              "E_full", "E_j2j", "E_int", "E_foot", "rot", "root", "E_ee", "pairs", "acc mm");
   // The copy baseline scored with the same energy (its previous frame = the copy's).
   {
     FrameOptimizer scorer(c.target, c.target_rig, c.source_rig, settings, {}, c.table);
@@ -213,7 +229,10 @@ TEST_CASE("bench: per-frame optimiser on wash-self -> mannequin", "[.bench][torc
       in.previous = f ? &c.frames[f - 1].reference : nullptr;
       add(sum, scorer.evaluate(in, c.frames[f].reference));
     }
-    print_row("copy", 0, sum, int(c.inputs.size()), "");
+    std::vector<CanonPose> copy;
+    for (const SourceFrame& f : c.frames)
+      copy.push_back(f.reference);
+    print_row("copy", 0, sum, int(c.inputs.size()), acceleration_mm(c.target_rig, copy), "");
   }
   for (const Config& k : configs) {
     if (!only.empty() && ("," + only + ",").find("," + k.name + ",") == std::string::npos) continue;
@@ -254,7 +273,7 @@ TEST_CASE("bench: per-frame optimiser on wash-self -> mannequin", "[.bench][torc
                   "detections %.1f, skinned %.0f per frame",
                   1000 * cpu / n, 1000 * t_det / n, 1000 * t_en / n, 1000 * t_step / n, evals / n,
                   detections / n, skinned / n);
-    print_row(k.name, n / secs, sum, int(n), extra);
+    print_row(k.name, n / secs, sum, int(n), acceleration_mm(c.target_rig, out), extra);
   }
 }
 

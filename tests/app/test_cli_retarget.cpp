@@ -1,0 +1,154 @@
+// tactile retarget and tactile eval on shared files: outputs, report keys, refused settings and
+// outputs (clear message, non-zero exit, no file left).
+#include "tests/support.h"
+
+#include <nlohmann/json.hpp>
+
+#include <filesystem>
+#include <fstream>
+
+using namespace tactile::test;
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string tactile_cmd(const std::string& args) {
+  return "'" + tactile_binary() + "' " + args;
+}
+
+std::string mannequin() {
+  return data_path("characters/gdquest_mannequiny/mannequiny-0.3.0.glb");
+}
+std::string cesium() {
+  return data_path("characters/cesium_man/CesiumMan.glb");
+}
+
+std::string retarget_args(const std::string& method, const std::string& out) {
+  return "retarget --quiet --source '" + mannequin() + "' --clip run --target '" + cesium() +
+         "' --method " + method + " --out '" + out + "'";
+}
+
+nlohmann::json read_json(const std::string& path) {
+  std::ifstream f(path);
+  REQUIRE(f.good());
+  return nlohmann::json::parse(f);
+}
+
+} // namespace
+
+TEST_CASE("retarget writes the target motion and a report with the metric keys", "[app]") {
+  REQUIRE_SHARED_DATA();
+  TempDir dir;
+  const std::string out = dir.file("run.glb"), report = dir.file("run.json");
+  std::string log;
+  const int rc = run_command(
+      tactile_cmd(retarget_args("copy-ik", out) + " --report '" + report + "' --beta 2.5"), &log);
+  INFO(log);
+  REQUIRE(rc == 0);
+  REQUIRE(fs::exists(out));
+  const auto j = read_json(report);
+  CHECK(j["settings"]["method"] == "copy-ik");
+  CHECK(j["settings"]["beta"].get<double>() == Approx(2.5));
+  for (const char* k :
+       {"penetration", "contact_error", "foot_accuracy", "position_error", "penetration_rate"})
+    CHECK(j["metrics"].contains(k));
+  const int frames = j["frames"].get<int>();
+  CHECK(frames > 10);
+  CHECK(j["per_frame"].size() == size_t(frames));
+  CHECK(j["metrics"]["per_frame"]["penetration"].size() == size_t(frames));
+
+  // The written file re-imports with the clip on the target's skeleton.
+  std::string info;
+  REQUIRE(run_command(tactile_cmd("info --json '" + out + "' 2>/dev/null"), &info) == 0);
+  const auto i = nlohmann::json::parse(info);
+  REQUIRE(i["clips"].size() == 1);
+  CHECK(i["clips"][0]["frames"].get<int>() == frames);
+}
+
+TEST_CASE("retarget with optimize writes a BVH", "[app]") {
+  REQUIRE_SHARED_DATA();
+  TempDir dir;
+  const std::string out = dir.file("run.bvh");
+  std::string log;
+  const int rc = run_command(tactile_cmd(retarget_args("optimize", out) + " --iters 3"), &log);
+  INFO(log);
+  REQUIRE(rc == 0);
+  CHECK(log.find("optimize") != std::string::npos);
+  std::string info;
+  REQUIRE(run_command(tactile_cmd("info --json '" + out + "' 2>/dev/null"), &info) == 0);
+  CHECK(nlohmann::json::parse(info)["clips"][0]["frames"].get<int>() > 10);
+}
+
+TEST_CASE("retarget refuses bad settings and outputs without leaving a file", "[app]") {
+  REQUIRE_SHARED_DATA();
+  TempDir dir;
+  const std::string out = dir.file("x.glb");
+  struct Bad {
+    std::string extra, says;
+  };
+  for (const Bad& b : {Bad{"--beta -1", "beta"}, Bad{"--iters 0", "iterations"},
+                       Bad{"--sigma nan", "sigma"}, Bad{"--geodesic maybe", "geodesic"}}) {
+    std::string log;
+    const int rc = run_command(tactile_cmd(retarget_args("optimize", out) + " " + b.extra), &log);
+    INFO(b.extra << ": " << log);
+    CHECK(rc != 0);
+    CHECK(log.find(b.says) != std::string::npos);
+    CHECK_FALSE(fs::exists(out));
+  }
+  std::string log;
+  CHECK(run_command(tactile_cmd(retarget_args("teleport", out)), &log) != 0);
+  CHECK(log.find("copy-ik") != std::string::npos); // lists the known methods
+  CHECK(run_command(tactile_cmd(retarget_args("copy", dir.file("x.obj"))), &log) == 2);
+  const std::string unwritable = dir.file("no/such/dir/x.glb");
+  CHECK(run_command(tactile_cmd(retarget_args("copy", unwritable)), &log) == 1);
+  CHECK(log.find("no/such/dir") != std::string::npos);
+  CHECK_FALSE(fs::exists(out));
+}
+
+TEST_CASE("eval prints the methods x metrics table over cases relative to the file", "[app]") {
+  REQUIRE_SHARED_DATA();
+  TempDir dir;
+  fs::create_symlink(mannequin(), dir.file("source.glb"));
+  fs::create_symlink(cesium(), dir.file("cesium.glb"));
+  {
+    std::ofstream f(dir.file("cases.json"));
+    f << R"([{"name": "run", "source": "source.glb", "clip": "run", "target": "cesium.glb"},
+             {"name": "idle", "source": "source.glb", "clip": "idle", "target": "cesium.glb"}])";
+  }
+  const std::string md = dir.file("t.md"), js = dir.file("t.json");
+  std::string log;
+  const int rc = run_command(tactile_cmd("eval --quiet --cases '" + dir.file("cases.json") +
+                                         "' --methods copy,copy-ik --markdown '" + md +
+                                         "' --json '" + js + "'"),
+                             &log);
+  INFO(log);
+  REQUIRE(rc == 0);
+  CHECK(log.find("| copy-ik") != std::string::npos);
+  std::ifstream m(md);
+  std::string table((std::istreambuf_iterator<char>(m)), {});
+  CHECK(table.find("| method | penetration | contact_error") != std::string::npos);
+  CHECK(table.find("| idle | copy-ik") != std::string::npos);
+  const auto j = read_json(js);
+  CHECK(j.dump().find("position_error") != std::string::npos);
+}
+
+TEST_CASE("eval refuses a malformed cases file naming it", "[app]") {
+  TempDir dir;
+  std::string log;
+  {
+    std::ofstream f(dir.file("bad.json"));
+    f << "[{\"name\": \"x\", \"source\": ";
+  }
+  CHECK(run_command(tactile_cmd("eval --quiet --cases '" + dir.file("bad.json") + "'"), &log) == 1);
+  CHECK(log.find("bad.json") != std::string::npos);
+  {
+    std::ofstream f(dir.file("nosrc.json"));
+    f << R"([{"name": "x", "target": "t.glb", "clip": "run"}])";
+  }
+  CHECK(run_command(tactile_cmd("eval --quiet --cases '" + dir.file("nosrc.json") + "'"), &log) ==
+        1);
+  CHECK(log.find("source") != std::string::npos);
+  CHECK(run_command(tactile_cmd("eval --quiet --cases '" + dir.file("missing.json") + "'"), &log) ==
+        1);
+  CHECK(log.find("missing.json") != std::string::npos);
+}

@@ -1,0 +1,165 @@
+// The Retargeter on generated characters: identity retargets leave the motion unchanged for
+// every method, bad settings are refused, cancellation stops a run, and `optimize` pulls a hand
+// that copy pushes into a bulkier body back out.
+#include "engine/core/kinematics.h"
+#include "engine/generator/body_params.h"
+#include "engine/generator/character.h"
+#include "engine/humanoid/humanoid.h"
+#include "retarget/pipeline/retargeter.h"
+#include "tests/support.h"
+
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <map>
+
+using namespace tactile;
+
+namespace {
+
+const Character& generated(const std::string& preset) {
+  static std::map<std::string, Character> cache;
+  auto it = cache.find(preset);
+  if (it != cache.end()) return it->second;
+  gen::CharacterOptions o;
+  o.vertices = 3000;
+  Character c = gen::make_character(gen::body_preset(preset), o);
+  c.source_path = "generated " + preset;
+  return cache.emplace(preset, std::move(c)).first->second;
+}
+
+int joint_index(const Skeleton& s, const std::string& name) {
+  for (int j = 0; j < s.size(); ++j)
+    if (s.names[j] == name) return j;
+  FAIL("no joint " << name);
+  return -1;
+}
+
+Quat about(const Vec3& axis, float degrees) {
+  return Quat(Eigen::AngleAxisf(degrees * float(M_PI) / 180.0f, axis.normalized()));
+}
+
+/// Arms lowered from the T-pose by `down` degrees (ease in over the clip) with a little elbow
+/// bend; the legs stand still. Generated characters have identity rest rotations, so a local
+/// rotation is the joint's world rotation relative to the T-pose.
+Motion arms_down(const Character& c, int frames, float down) {
+  Motion m;
+  m.name = "arms-down";
+  m.fps = 30;
+  m.frames = frames;
+  m.joints = c.skeleton.size();
+  m.rotations.assign(size_t(frames) * m.joints, Quat::Identity());
+  m.translations.resize(size_t(frames) * m.joints);
+  const int la = joint_index(c.skeleton, "LeftArm"), ra = joint_index(c.skeleton, "RightArm");
+  const int lf = joint_index(c.skeleton, "LeftForeArm"),
+            rf = joint_index(c.skeleton, "RightForeArm");
+  for (int f = 0; f < frames; ++f) {
+    for (int j = 0; j < m.joints; ++j)
+      m.translations[size_t(f) * m.joints + j] = c.skeleton.rest[j].translation;
+    float s = frames > 1 ? float(f) / float(frames - 1) : 1.0f;
+    s = s * s * (3 - 2 * s);
+    m.rotations[size_t(f) * m.joints + la] = about(Vec3(0, 0, 1), -down * s);
+    m.rotations[size_t(f) * m.joints + ra] = about(Vec3(0, 0, 1), down * s);
+    m.rotations[size_t(f) * m.joints + lf] = about(Vec3(0, 1, 0), 10 * s);
+    m.rotations[size_t(f) * m.joints + rf] = about(Vec3(0, 1, 0), -10 * s);
+  }
+  return m;
+}
+
+/// Largest joint world-position difference between two motions on one skeleton (metres).
+float max_joint_difference(const Skeleton& s, const Motion& a, const Motion& b) {
+  REQUIRE(a.frames == b.frames);
+  float worst = 0;
+  for (int f = 0; f < a.frames; ++f) {
+    std::vector<Mat4> wa, wb;
+    forward_kinematics(s, a, f, wa);
+    forward_kinematics(s, b, f, wb);
+    for (int j = 0; j < s.size(); ++j)
+      worst = std::max(worst, (wa[j].block<3, 1>(0, 3) - wb[j].block<3, 1>(0, 3)).norm());
+  }
+  return worst;
+}
+
+} // namespace
+
+TEST_CASE("identity retarget leaves the motion unchanged for every method", "[pipeline]") {
+  const Character& c = generated("average");
+  Motion m = arms_down(c, 12, 45); // hands stay well clear of the body
+  Retargeter rt(c, m, c);
+  for (Method method : {Method::Copy, Method::CopyIk, Method::Optimize}) {
+    RetargetSettings s;
+    s.method = method;
+    s.iterations = 10;
+    RetargetResult r = rt.run(s);
+    INFO(method_name(method));
+    REQUIRE(r.motion.frames == m.frames);
+    CHECK(max_joint_difference(c.skeleton, m, r.motion) < 2e-3f * c.height());
+    REQUIRE(r.has_metrics);
+    CHECK(r.metrics.position_error < 1e-5);
+    CHECK(r.metrics.foot_accuracy == Approx(1.0));
+  }
+}
+
+TEST_CASE("bad settings are refused before any work", "[pipeline]") {
+  const Character& c = generated("average");
+  Motion m = arms_down(c, 4, 30);
+  Retargeter rt(c, m, c);
+  RetargetSettings s;
+  s.method = Method::Optimize;
+  s.weights.beta = -1;
+  CHECK_THROWS_WITH(rt.run(s), Catch::Contains("beta"));
+  s.weights.beta = 1;
+  s.iterations = 0;
+  CHECK_THROWS_WITH(rt.run(s), Catch::Contains("iterations"));
+  s.iterations = 30;
+  s.weights.sigma = std::nan("");
+  CHECK_THROWS_WITH(rt.run(s), Catch::Contains("sigma"));
+  CHECK_THROWS_WITH(parse_method("teleport"), Catch::Contains("copy-ik"));
+}
+
+TEST_CASE("a progress callback cancels a run", "[pipeline]") {
+  const Character& c = generated("average");
+  Motion m = arms_down(c, 8, 30);
+  Retargeter rt(c, m, c);
+  RetargetSettings s;
+  s.method = Method::Optimize;
+  int calls = 0;
+  auto cancel = [&](double, const std::string&) { return ++calls < 3; };
+  CHECK_THROWS_AS(rt.run(s, cancel), Cancelled);
+}
+
+TEST_CASE("optimize pulls hands out of a bulkier body that copy pushes them into", "[pipeline]") {
+  // Arms lowered on the slim source stay clear of its hips; on the bulky target the copied
+  // hands sink into the wide hips and belly.
+  const Character& slim = generated("slim");
+  const Character& bulky = generated("bulky");
+  Motion m = arms_down(slim, 6, 80);
+  Retargeter rt(slim, m, bulky);
+  RetargetSettings copy;
+  RetargetResult rc = rt.run(copy);
+  RetargetSettings opt;
+  opt.method = Method::Optimize;
+  RetargetResult ro = rt.run(opt);
+  INFO("copy penetration " << rc.metrics.penetration << ", optimize " << ro.metrics.penetration);
+  REQUIRE(rc.metrics.penetration > 0);
+  CHECK(ro.metrics.penetration < 0.7 * rc.metrics.penetration);
+  CHECK(ro.metrics.foot_accuracy >= 0.9);
+  // The red overlay's pairs follow the result.
+  size_t copy_pairs = 0, opt_pairs = 0;
+  for (const auto& f : rc.penetrating)
+    copy_pairs += f.size();
+  for (const auto& f : ro.penetrating)
+    opt_pairs += f.size();
+  CHECK(opt_pairs < copy_pairs);
+}
+
+TEST_CASE("solve_frame re-solves one frame like the run", "[pipeline]") {
+  const Character& c = generated("average");
+  Motion m = arms_down(c, 5, 30);
+  Retargeter rt(c, m, c);
+  RetargetSettings s;
+  RetargetResult r = rt.run(s);
+  CanonPose p = rt.solve_frame(s, 3, &r.poses[2], r.poses[2]);
+  for (int k = 0; k < kCanonCount; ++k)
+    CHECK(p.local[k].angularDistance(r.poses[3].local[k]) < 1e-5f);
+}
