@@ -22,31 +22,17 @@ std::string stem_of(const std::string& path) {
   return fs::path(path).stem().string();
 }
 
-// The bundled defaults: assets/ of the source tree (a source with "average" or "source" in its
-// name and the other .glb files as targets), else two characters of the shared data.
+// The bundled defaults (assets/README.md): the average character doing hands-on-hips onto
+// bulky and slim; else two characters of the shared data.
 void default_inputs(std::string& source, std::string& clip, std::vector<std::string>& targets) {
-  std::vector<std::string> glbs;
   std::error_code ec;
   const fs::path assets = fs::path(TACTILE_SOURCE_DIR) / "assets";
-  if (fs::is_directory(assets, ec))
-    for (const auto& e : fs::directory_iterator(assets, ec))
-      if (e.path().extension() == ".glb") glbs.push_back(e.path().string());
-  std::sort(glbs.begin(), glbs.end());
-  auto pick = [&](const char* word) {
-    for (const auto& g : glbs)
-      if (stem_of(g).find(word) != std::string::npos) return g;
-    return std::string();
-  };
-  if (source.empty()) source = pick("average");
-  if (source.empty()) source = pick("source");
-  if (!source.empty() && targets.empty()) {
-    for (const char* w : {"bulky", "child", "slim"})
-      if (auto t = pick(w); !t.empty() && t != source) targets.push_back(t);
-    if (targets.size() > 2) targets.resize(2);
-    if (targets.empty())
-      for (const auto& g : glbs)
-        if (g != source && targets.size() < 2) targets.push_back(g);
-  }
+  if (source.empty() && fs::exists(assets / "motions/hands-on-hips.glb", ec))
+    source = (assets / "motions/hands-on-hips.glb").string();
+  if (!source.empty() && targets.empty())
+    for (const char* t : {"bulky", "slim"})
+      if (fs::exists(assets / "characters" / (std::string(t) + ".glb"), ec))
+        targets.push_back((assets / "characters" / (std::string(t) + ".glb")).string());
   if (!source.empty() && !targets.empty()) return;
   const char* env = std::getenv("TACTILE_DATA");
   const fs::path data = env ? fs::path(env) : fs::path(TACTILE_SHARED_DATA);
@@ -58,7 +44,7 @@ void default_inputs(std::string& source, std::string& clip, std::vector<std::str
   }
   if (targets.empty() && fs::exists(t, ec)) targets.push_back(t.string());
   if (source.empty() || targets.empty())
-    throw Error("no bundled defaults: no " + (assets / "*.glb").string() +
+    throw Error("no bundled defaults: no " + (assets / "motions/hands-on-hips.glb").string() +
                 " and no characters in " + data.string() +
                 " (give --source and --target, or set TACTILE_DATA)");
 }

@@ -18,6 +18,8 @@ function(tactile_test name)
   add_executable(test_${name} ${srcs})
   target_compile_options(test_${name} PRIVATE ${TACTILE_WARNINGS})
   target_link_libraries(test_${name} PRIVATE tactile_test_main ${ARGN})
+  # Many tests run the tactile binary (tests/support.h tactile_binary()).
+  add_dependencies(test_${name} tactile)
   catch_discover_tests(test_${name} PROPERTIES SKIP_REGULAR_EXPRESSION "TACTILE-SKIP:"
     LABELS ${name})
 endfunction()
