@@ -1,8 +1,10 @@
 #include "engine/generator/motions.h"
 
 #include "engine/core/error.h"
+#include "engine/core/kinematics.h"
 #include "engine/generator/author.h"
 #include "engine/generator/locomotion.h"
+#include "engine/generator/rig.h"
 
 #include <algorithm>
 #include <cmath>
@@ -412,6 +414,35 @@ void arms_crossed(const Author& a, Timeline& tl) {
   tl.move(idle, 0.7f);
 }
 
+// The frames next to an annotated contact run where the same pairs already touch (the last
+// frame of an ease-in, the first of an ease-out: surfaces a millimetre or two apart) are
+// contact frames too: a run grows frame by frame while every pair of its boundary frame is
+// within the touch distance on the posed character (distances re-measured there).
+void extend_touching_runs(const Character& c, const Motion& m, MotionAnnotation& a) {
+  std::vector<Mat4> world;
+  auto touching_copy = [&](int from, int at, std::vector<ContactEntry>& out) {
+    forward_kinematics(c.skeleton, m, at, world);
+    out = a.frames[size_t(from)].contacts;
+    for (ContactEntry& e : out)
+      for (ContactPair& p : e.pairs) {
+        p.distance =
+            (skin_vertex(c, p.hand_vertex, world) - skin_vertex(c, p.other_vertex, world)).norm();
+        if (p.distance > a.touch_distance) return false;
+      }
+    return true;
+  };
+  const int n = int(a.frames.size());
+  std::vector<ContactEntry> grown;
+  for (int dir : {+1, -1})
+    for (int f = dir > 0 ? 0 : n - 1; f >= 0 && f < n; f += dir) {
+      const int g = f + dir;
+      if (g < 0 || g >= n || a.frames[size_t(f)].contacts.empty() ||
+          !a.frames[size_t(g)].contacts.empty())
+        continue;
+      if (touching_copy(f, g, grown)) a.frames[size_t(g)].contacts = grown;
+    }
+}
+
 } // namespace
 
 const std::vector<std::string>& motion_names() {
@@ -466,6 +497,7 @@ AuthoredMotion make_motion(const Character& c, const std::string& name,
   out.annotation.motion = name;
   out.annotation.fps = kFps;
   out.annotation.frames = std::move(frames);
+  extend_touching_runs(c, out.motion, out.annotation);
   report_progress(progress, 1.0, "done");
   return out;
 }

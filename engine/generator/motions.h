@@ -7,7 +7,8 @@
 // IK places the wrist, and the skinned palm vertex is driven onto the target (see author.h),
 // so on the character it was authored for every annotated pair is within 4 mm and no hand
 // sinks more than a few millimetres into the body. Moves ease in and out (smoothstep), holds
-// are exact copies of the contact pose; 30 fps.
+// are exact copies of the contact pose; 30 fps. The annotated contact frames are the holds plus
+// the neighbouring ease frames where the same pairs are already within the touch distance.
 //
 // walk: five steps forward (+Z) from standing to standing, heel strike, foot flat, heel off,
 // toe off, each stance foot pinned to the ground (leg IK), pelvis bob and sway, arm swing.

@@ -290,6 +290,9 @@ TEST_CASE("self-contacts of every generated contact motion match its annotation"
                      << joined(touching.missed) << " extra" << joined(touching.spurious));
     CHECK(strict.truth > 0);
     CHECK(strict.recall() >= 0.9);
+    // The annotation marks the ease frames whose pairs already touch (motions.h), so the
+    // annotated frames themselves are the truth of the precision/recall >= 0.9.
+    CHECK(strict.precision() >= 0.9);
     CHECK(touching.precision() >= 0.9);
     CHECK(touching.recall() >= 0.9);
     // Correct body parts: in (nearly) every frame both find, every true part is detected.
