@@ -1,6 +1,7 @@
 #include "retarget/torch/frame_optimizer.h"
 
 #include "retarget/contacts/adjacent_bones.h"
+#include "retarget/contacts/vertex_groups.h"
 
 #include "engine/core/error.h"
 #include "engine/geometry/collision.h"
@@ -56,56 +57,6 @@ RetargetSettings checked(const RetargetSettings& s) {
   c.method = Method::Optimize; // validate() then requires iterations >= 1 and step > 0
   validate(c);
   return s;
-}
-
-// Canonical owner with the largest summed skinning weight over each triangle's vertices.
-std::vector<int> triangle_owners(const CanonRig& rig,
-                                 const std::vector<std::array<uint32_t, 3>>& triangles) {
-  std::vector<int> out(triangles.size(), -1);
-  for (size_t f = 0; f < triangles.size(); ++f) {
-    std::array<float, kCanonCount> w{};
-    for (uint32_t v : triangles[f])
-      for (int i = 0; i < Skin::kMaxInfluences; ++i) {
-        int c = rig.skin_joint[v][i];
-        if (c == -2) break;
-        if (c >= 0) w[c] += rig.skin_weight[v][i];
-      }
-    float best = 0;
-    for (int c = 0; c < kCanonCount; ++c)
-      if (w[c] > best) best = w[c], out[f] = c;
-  }
-  return out;
-}
-
-// Number of bones between two canonical joints on the tree of the joints the rig has (a
-// missing joint is contracted: its children hang from its nearest present ancestor; a missing
-// joint itself counts as its nearest present ancestor).
-std::array<std::array<int, kCanonCount>, kCanonCount> bone_hops(const CanonRig& rig) {
-  std::array<int, kCanonCount> self{}, parent{}, depth{};
-  for (int k = 0; k < kCanonCount; ++k) {
-    int a = k;
-    while (a >= 0 && !rig.present[a])
-      a = kCanonParent[a];
-    self[k] = a < 0 ? 0 : a;
-  }
-  for (int k = 0; k < kCanonCount; ++k) {
-    parent[k] = k == 0 ? -1 : self[kCanonParent[k]];
-    depth[k] = k == 0 ? 0 : depth[parent[k]] + 1;
-  }
-  std::array<std::array<int, kCanonCount>, kCanonCount> h{};
-  for (int a = 0; a < kCanonCount; ++a)
-    for (int b = 0; b < kCanonCount; ++b) {
-      int x = self[a], y = self[b], n = 0;
-      while (x != y) {
-        if (depth[x] >= depth[y])
-          x = parent[x];
-        else
-          y = parent[y];
-        ++n;
-      }
-      h[a][b] = n;
-    }
-  return h;
 }
 
 void set_threads(int n) {
@@ -172,11 +123,11 @@ struct FrameOptimizer::Impl {
     if (target.has_mesh() && int(trig.skin_joint.size()) != target.mesh.vertex_count())
       throw Error(target.source_path, "canonical rig does not match the character's mesh");
     rig = energy::TorchRig::build(trig);
-    hops = bone_hops(trig);
+    hops = canonical_bone_hops(trig);
     if (target.has_mesh()) {
       vertex_count = target.mesh.vertex_count();
       triangles = target.mesh.triangles;
-      triangle_owner = triangle_owners(trig, triangles);
+      triangle_owner = dominant_triangle_owners(trig, triangles);
       std::vector<int> groups(triangle_owner);
       for (int& g : groups)
         if (g < 0) g = kCanonCount; // static triangles: one group tested against all

@@ -1,13 +1,9 @@
 // The colliding triangle pairs of E_int for the network's training loss and for ESO, found the
 // way the `optimize` method's FrameOptimizer finds them (retarget/torch/frame_optimizer.h), so
-// all three minimise the same energy: triangles grouped by their dominant canonical owner,
-// pairs of bones at most `skip_adjacent_hops` apart on the skeleton never tested (elbow, knee,
-// armpit, crotch), pairs that already intersect in the reference pose ignored, then the
-// geodesic weights of Eq. 5. Torch-free.
-//
-// This mirrors private code of frame_optimizer.cpp (same rules, same defaults); it is to be
-// replaced by the energy module's own shared class once it exposes one
-// (/work/notes/network-needs.md).
+// all three minimise the same energy: triangles grouped by their dominant canonical owner and
+// bone hops (retarget/contacts/vertex_groups.h), adjacent bone pairs skipped by the shared rule
+// of retarget/contacts/adjacent_bones.h, pairs that already intersect in the reference pose
+// ignored, then the geodesic weights of Eq. 5. Torch-free.
 #pragma once
 
 #include "engine/geometry/collision.h"
