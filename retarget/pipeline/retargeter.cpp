@@ -66,12 +66,19 @@ Retargeter::Retargeter(const Character& source, const Motion& motion, const Char
                          "`tactile make-character --skeleton` to build a body for it)");
   }
   if (I.target_pairs.size() != size_t(motion.frames)) I.target_pairs.assign(motion.frames, {});
-  if (target.has_mesh()) I.detector = std::make_unique<CollisionDetector>(target.mesh);
+  if (target.has_mesh()) I.detector = overlay_detector(target.mesh);
   I.runner = std::make_unique<MethodRunner>(source, target, I.source_rig, I.target_rig);
   report_progress(progress, 1.0, "ready");
 }
 
 Retargeter::~Retargeter() = default;
+
+std::unique_ptr<CollisionDetector> overlay_detector(const Mesh& mesh) {
+  auto d = std::make_unique<CollisionDetector>(mesh);
+  d->update(mesh.positions);
+  d->set_excluded_pairs(d->intersecting());
+  return d;
+}
 
 std::vector<TrianglePair> penetrating_pairs(CollisionDetector& detector,
                                             const std::vector<Vec3>& positions) {

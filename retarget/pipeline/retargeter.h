@@ -35,7 +35,8 @@ struct RetargetResult {
   Motion motion;                ///< on the target skeleton
   std::vector<CanonPose> poses; ///< the same motion in the common frame
   /// Per frame, triangle pairs of the target mesh that intersect in the result (excluding
-  /// pairs that share a vertex) for the viewer's red overlay.
+  /// pairs that share a vertex and pairs that already intersect in the bind pose, as the
+  /// penetration metric does) for the viewer's red overlay.
   std::vector<std::vector<TrianglePair>> penetrating;
   Metrics metrics;
   bool has_metrics = false;
@@ -94,6 +95,10 @@ private:
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
+
+/// A detector for the red overlay of `mesh`: every pair tested except the pairs that already
+/// intersect in the bind pose (overlapping pieces the character is built with, e.g. KayKit).
+std::unique_ptr<CollisionDetector> overlay_detector(const Mesh& mesh);
 
 /// Triangle pairs of `mesh` posed at `positions` that intersect (shared-vertex pairs skipped).
 std::vector<TrianglePair> penetrating_pairs(CollisionDetector& detector,
