@@ -53,7 +53,7 @@ int run(int argc, char** argv) {
   std::string source, motion, clip, out = "render.mp4", camera = "front", layout = "auto";
   std::string overlays = "contacts,penetrations,feet,labels";
   std::vector<std::string> targets, methods;
-  int width = 1280, height = 720, frames = 0, samples = 4;
+  int width = 1280, height = 720, frames = 0, samples = 0;
   bool quiet = false;
   SettingsFlags sf;
   ArgParser p(
@@ -86,8 +86,10 @@ int run(int argc, char** argv) {
               "contacts,penetrations,feet,labels,skeleton | all | none (default all but skeleton)",
               &overlays)
       .option("--frames", "N", "render only the first N frames (default: the whole clip)", &frames)
-      .option("--samples", "N",
-              "MSAA samples, 0 = off (default 4; 0 renders about 3x faster on llvmpipe)", &samples)
+      .option(
+          "--samples", "N",
+          "MSAA samples, 0 = off (default 0: 4 smooths edges at about 1/3 the speed on llvmpipe)",
+          &samples)
       .flag("--quiet", "no progress bar", &quiet);
   sf.declare(p, false);
   if (!p.parse(argc, argv)) return 0;
