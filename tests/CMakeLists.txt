@@ -21,7 +21,7 @@ function(tactile_test name)
   # Many tests run the tactile binary (tests/support.h tactile_binary()).
   add_dependencies(test_${name} tactile)
   catch_discover_tests(test_${name} PROPERTIES SKIP_REGULAR_EXPRESSION "TACTILE-SKIP:"
-    LABELS ${name})
+    LABELS ${name} ${TACTILE_TEST_PROPERTIES_${name}})
 endfunction()
 
 tactile_test(core tactile_core)
@@ -39,6 +39,9 @@ if(TACTILE_WITH_TORCH)
   tactile_test(network tactile_torch tactile_generator tactile_io tactile_core)
 endif()
 tactile_test(pipeline tactile_retarget tactile_generator tactile_io tactile_core)
+# The viewer tests start xvfb-run: two at once race on its temporary directory ("problem while
+# cleaning up temporary directory", exit 5), so they never run concurrently.
+set(TACTILE_TEST_PROPERTIES_viewer RESOURCE_LOCK xvfb)
 tactile_test(viewer tactile_viewer tactile_render tactile_generator tactile_io tactile_core)
 # CLI tests run the built tactile binary (they need it built first).
 tactile_test(app tactile_core nlohmann_json::nlohmann_json)
