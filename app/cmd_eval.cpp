@@ -15,7 +15,7 @@ namespace tactile::cli {
 namespace {
 
 struct Case {
-  std::string name, source, motion, clip, target;
+  std::string name, source, motion, clip, target, reference;
 };
 
 std::vector<Case> read_cases(const std::string& path) {
@@ -38,7 +38,8 @@ std::vector<Case> read_cases(const std::string& path) {
     auto str = [&](const char* k) {
       return c.contains(k) && c[k].is_string() ? c[k].get<std::string>() : std::string();
     };
-    Case k{str("name"), rel(str("source")), rel(str("motion")), str("clip"), rel(str("target"))};
+    Case k{str("name"), rel(str("source")), rel(str("motion")),
+           str("clip"), rel(str("target")), rel(str("reference"))};
     if (c.contains("clip") && c["clip"].is_number_integer())
       k.clip = std::to_string(c["clip"].get<int>());
     if (k.name.empty()) k.name = "case " + std::to_string(i);
@@ -75,6 +76,13 @@ std::string fmt(double v) {
   return b;
 }
 
+// Frames per second: whole numbers from 100 up (copy runs take microseconds per frame).
+std::string fmt_fps(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, v >= 100 ? "%.0f" : "%.1f", v);
+  return b;
+}
+
 int run(int argc, char** argv) {
   std::string cases_path, json_out, md_out;
   std::vector<std::string> methods;
@@ -84,7 +92,9 @@ int run(int argc, char** argv) {
       "eval", "--cases CASES.json [--methods copy,copy-ik,optimize] [--json OUT] [--markdown OUT]",
       "Retargets every case with every method and prints a table like the paper's\n"
       "Table 1 (methods x metrics, mean over cases) plus per-case rows. CASES.json is a\n"
-      "list of {\"name\", \"source\", \"motion\" or \"clip\", \"target\"}, paths relative to it.");
+      "list of {\"name\", \"source\", \"motion\" or \"clip\", \"target\"}, paths relative to it,\n"
+      "with an optional \"reference\": the ground truth (the motion authored on the target)\n"
+      "that position_error is measured against (without one: against copy).");
   p.option("--cases", "FILE", "the cases (JSON list)", &cases_path)
       .multi("--methods", "LIST", "comma-separated methods (default copy,copy-ik,optimize)",
              &methods, true)
@@ -117,6 +127,12 @@ int run(int argc, char** argv) {
   for (size_t c = 0; c < cases.size(); ++c) {
     const Case& k = cases[c];
     LoadedInputs in = load_inputs(k.source, k.motion, k.clip, k.target);
+    Motion gt;
+    RunOptions options;
+    if (!k.reference.empty()) {
+      gt = load_reference(in.target.character.skeleton, k.reference);
+      options.reference = &gt;
+    }
     double base = c * per_case;
     Retargeter rt(in.source.character, in.motion, in.target.character,
                   [&](double f, const std::string&) {
@@ -124,9 +140,13 @@ int run(int argc, char** argv) {
                   });
     for (size_t m = 0; m < settings.size(); ++m) {
       double mb = base + per_case * (0.3 + 0.7 * m / settings.size());
-      results[c].push_back(rt.run(settings[m], [&](double f, const std::string&) {
-        return bar.update(mb + per_case * 0.7 / settings.size() * f, k.name + ": " + methods[m]);
-      }));
+      results[c].push_back(rt.run(
+          settings[m],
+          [&](double f, const std::string&) {
+            return bar.update(mb + per_case * 0.7 / settings.size() * f,
+                              k.name + ": " + methods[m]);
+          },
+          options));
     }
   }
   bar.finish();
@@ -157,7 +177,7 @@ int run(int argc, char** argv) {
     md << "| " << methods[m];
     for (int k = 0; k < 5; ++k)
       md << " | " << fmt(mean[m][k]);
-    md << " | " << fmt(fps[m]) << " |\n";
+    md << " | " << fmt_fps(fps[m]) << " |\n";
   }
   md << "\nPer case:\n\n| case | method | penetration | contact_error | foot_accuracy | "
         "position_error | penetration_rate |\n"

@@ -17,10 +17,12 @@ int run(int argc, char** argv) {
   ArgParser p("make-assets", "--out DIR [--only UNIT,...] [--list]",
               "Writes the bundled defaults under DIR: characters/{average,slim,bulky,child}.glb\n"
               "(T-pose, skinned), motions/<motion>.{glb,bvh,contacts.json} for every motion of\n"
-              "make-motion authored on average, and README.md. Deterministic: the same build\n"
+              "make-motion authored on average, references/<target>/<motion>.bvh (the contact\n"
+              "motions authored on slim, bulky and child: ground truth of the evaluation) and\n"
+              "README.md. Deterministic: the same build\n"
               "writes the same bytes (the repository's assets/ are made this way:\n"
               "./tactile.sh assets). Units (for --only): characters/<preset>, motions/<motion>,\n"
-              "README.");
+              "references/<target>/<motion>, README.");
   p.option("--out", "DIR", "output folder (created when missing)", &out)
       .multi("--only", "UNIT", "write only these units (repeatable or comma-separated)", &only,
              true)

@@ -1,6 +1,7 @@
 // tactile metrics: the evaluation metrics (retarget/metrics/metrics.h) of a retargeted motion
 // given as files.
 #include "app/cli.h"
+#include "app/settings_flags.h"
 #include "engine/core/error.h"
 #include "engine/core/files.h"
 #include "engine/humanoid/humanoid.h"
@@ -17,14 +18,15 @@ namespace {
 
 int run(int argc, char** argv) {
   std::string source, motion, clip, target, result, result_clip, json_out, geodesic = "on";
-  std::string map_source, map_target;
+  std::string map_source, map_target, reference;
   double sigma = 0.5;
   bool quiet = false;
   ArgParser p("metrics",
               "--source S [--motion M | --clip C] --target T --result R.glb|R.bvh [--json OUT]",
               "Evaluates a retargeted motion: interpenetration (Eq. 4 on height-normalised\n"
               "vertices), vertex-contact error (source self-contacts transferred to the target),\n"
-              "foot-contact accuracy, global position error (NKN, against the copy reference) and\n"
+              "foot-contact accuracy, global position error (NKN, against --reference when given,\n"
+              "else against the copy motion) and\n"
               "the limb penetration rate. R holds the retargeted motion on T's skeleton (same\n"
               "joint names; a .glb from `tactile retarget` or a .bvh); the source motion comes\n"
               "from --motion (on S's skeleton) or --clip of S.");
@@ -34,6 +36,8 @@ int run(int argc, char** argv) {
       .option("--target", "T", "target character (.glb/.gltf with a mesh)", &target)
       .option("--result", "R", "retargeted motion on T's skeleton (.glb/.gltf/.bvh)", &result)
       .option("--result-clip", "C", "clip of R (default: the first)", &result_clip)
+      .option("--reference", "GT", "ground truth: the motion authored on T (position error)",
+              &reference)
       .option("--json", "OUT", "write the metrics and per-frame arrays as JSON", &json_out)
       .option("--sigma", "S", "cone distance field parameter (height-normalised, default 0.5)",
               &sigma)
@@ -71,6 +75,9 @@ int run(int argc, char** argv) {
   Motion rm = bind_motion(tgt.character.skeleton, res.character.skeleton,
                           select_clip(res, result_clip), result);
 
+  Motion gt;
+  if (!reference.empty()) gt = load_reference(tgt.character.skeleton, reference);
+
   MetricsSettings ms;
   ms.sigma = sigma;
   ms.geodesic = geodesic == "on";
@@ -86,6 +93,7 @@ int run(int argc, char** argv) {
   in.target = &tgt.character;
   in.target_rig = &trig;
   in.result = &rm;
+  in.reference = reference.empty() ? nullptr : &gt;
   Metrics m = compute_metrics(in, ms, bar.callback());
   bar.finish();
 
@@ -99,7 +107,8 @@ int run(int argc, char** argv) {
   std::printf("penetration       %s\n", num(m.penetration).c_str());
   std::printf("contact_error     %s\n", num(m.contact_error).c_str());
   std::printf("foot_accuracy     %s\n", num(m.foot_accuracy).c_str());
-  std::printf("position_error    %s\n", num(m.position_error).c_str());
+  std::printf("position_error    %s (against %s)\n", num(m.position_error).c_str(),
+              m.position_from_reference ? "the reference" : "copy");
   std::printf("penetration_rate  %s\n", num(m.penetration_rate).c_str());
   if (!json_out.empty()) {
     auto j = metrics_to_json(m);
@@ -107,6 +116,7 @@ int run(int argc, char** argv) {
     j["motion"] = motion.empty() ? source : motion;
     j["target"] = target;
     j["result"] = result;
+    if (!reference.empty()) j["reference"] = reference;
     write_file_atomic(json_out, j.dump(1));
     std::printf("wrote %s\n", json_out.c_str());
   }

@@ -44,7 +44,7 @@ nlohmann::json report_json(const LoadedInputs& in, const std::string& source,
 }
 
 int run(int argc, char** argv) {
-  std::string source, motion, clip, target, out, report;
+  std::string source, motion, clip, target, out, report, reference;
   bool quiet = false;
   SettingsFlags sf;
   ArgParser p("retarget",
@@ -61,6 +61,9 @@ int run(int argc, char** argv) {
       .option("--target", "T", "target character (.glb/.gltf)", &target)
       .option("--out", "OUT", "output .glb (target + motion) or .bvh", &out)
       .option("--report", "R.json", "settings, metrics and per-frame values as JSON", &report)
+      .option("--reference", "GT",
+              "ground truth (the motion authored on T) for the position error; default: copy",
+              &reference)
       .flag("--quiet", "no progress bar", &quiet);
   sf.declare(p, true);
   if (!p.parse(argc, argv)) return 0;
@@ -72,11 +75,18 @@ int run(int argc, char** argv) {
   if (!report.empty()) check_writable(report);
 
   LoadedInputs in = load_inputs(source, motion, clip, target);
+  Motion gt;
+  RunOptions options;
+  if (!reference.empty()) {
+    gt = load_reference(in.target.character.skeleton, reference);
+    options.reference = &gt;
+  }
   ProgressBar bar("retarget", quiet);
   Retargeter rt(in.source.character, in.motion, in.target.character,
                 [&](double f, const std::string& s) { return bar.update(0.2 * f, s); });
   RetargetResult r = rt.run(
-      settings, [&](double f, const std::string& s) { return bar.update(0.2 + 0.8 * f, s); });
+      settings, [&](double f, const std::string& s) { return bar.update(0.2 + 0.8 * f, s); },
+      options);
   bar.finish();
   for (const auto& w : r.warnings)
     std::fprintf(stderr, "warning: %s\n", w.c_str());

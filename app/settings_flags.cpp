@@ -170,4 +170,10 @@ LoadedInputs load_inputs(const std::string& source, const std::string& motion,
   return in;
 }
 
+Motion load_reference(const Skeleton& target, const std::string& file) {
+  Asset a = load_asset(file);
+  if (a.clips.empty()) throw Error(file, "holds no motion (the reference must be a clip)");
+  return motion_for_skeleton(target, a.character.skeleton, a.clips.front(), file);
+}
+
 } // namespace tactile::cli

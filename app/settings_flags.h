@@ -50,4 +50,10 @@ LoadedInputs load_inputs(const std::string& source, const std::string& motion,
 Motion motion_for_skeleton(const Skeleton& s, const Skeleton& from, const Motion& m,
                            const std::string& file);
 
+/// The ground-truth motion of a case (metrics.h, MetricsCase::reference): the first clip of
+/// `file` (.glb/.gltf/.bvh, the motion authored on the target), moved onto the target's
+/// skeleton `target` by joint names. Throws tactile::Error naming the file when it holds no
+/// motion or its skeleton is not the target's.
+Motion load_reference(const Skeleton& target, const std::string& file);
+
 } // namespace tactile::cli

@@ -63,6 +63,18 @@ std::string readme() {
     s += "- `" + m + "`: " + motion_description(m) + "\n";
   s += "\nOn the average character every annotated vertex pair is within 5 mm and no hand "
        "sinks deeper than 5 mm into the body at any frame (checked by the tests).\n";
+  s += "\n## references/\n\n";
+  s += "`references/T/M.bvh`: motion M authored on the target T itself (`tactile make-motion "
+       "--character characters/T.glb --motion M --out references/T/M.bvh --no-annotation`): "
+       "the same script and timing as `motions/M`, with the contacts placed on T's own "
+       "surface. It is the ground truth of the position error in `assets/eval/generated.json` "
+       "(the role of the paper's Mixamo ground truth), for T in";
+  for (size_t i = 1; i < bundle_presets().size(); ++i)
+    s += std::string(i == 1 ? " " : ", ") + bundle_presets()[i];
+  s += " and M in";
+  for (size_t i = 0; i < bundle_reference_motions().size(); ++i)
+    s += std::string(i == 0 ? " " : ", ") + bundle_reference_motions()[i];
+  s += ".\n";
   return s;
 }
 
@@ -90,12 +102,21 @@ const std::vector<std::string>& bundle_presets() {
   return p;
 }
 
+const std::vector<std::string>& bundle_reference_motions() {
+  static const std::vector<std::string> m = {"clap",           "hands-on-hips", "hand-on-head",
+                                             "hands-on-knees", "arms-crossed",  "hand-on-chest"};
+  return m;
+}
+
 std::vector<std::string> bundle_units() {
   std::vector<std::string> u;
   for (const auto& p : bundle_presets())
     u.push_back("characters/" + p);
   for (const auto& m : motion_names())
     u.push_back("motions/" + m);
+  for (size_t p = 1; p < bundle_presets().size(); ++p)
+    for (const auto& m : bundle_reference_motions())
+      u.push_back("references/" + bundle_presets()[p] + "/" + m);
   u.push_back("README");
   return u;
 }
@@ -104,6 +125,7 @@ std::vector<std::string> bundle_unit_files(const std::string& unit) {
   check_unit(unit);
   if (unit == "README") return {"README.md"};
   if (unit.rfind("characters/", 0) == 0) return {unit + ".glb"};
+  if (unit.rfind("references/", 0) == 0) return {unit + ".bvh"};
   return {unit + ".glb", unit + ".bvh", unit + ".contacts.json"};
 }
 
@@ -124,6 +146,8 @@ void write_bundle(const std::string& dir, const std::vector<std::string>& units_
   make_dir(root);
   make_dir(root / "characters");
   make_dir(root / "motions");
+  for (const auto& u : units)
+    if (u.rfind("references/", 0) == 0) make_dir((root / u).parent_path());
 
   std::map<std::string, Character> built;
   auto character = [&](const std::string& preset) -> const Character& {
@@ -142,6 +166,15 @@ void write_bundle(const std::string& dir, const std::vector<std::string>& units_
       write_file_atomic(base + ".md", readme());
     } else if (u.rfind("characters/", 0) == 0) {
       save_glb(base + ".glb", character(u.substr(11)), {});
+    } else if (u.rfind("references/", 0) == 0) {
+      const std::string rest = u.substr(11);
+      const size_t slash = rest.find('/');
+      const Character& c = character(rest.substr(0, slash));
+      const AuthoredMotion am =
+          make_motion(c, rest.substr(slash + 1), [&](double f, const std::string& s) {
+            return !progress || progress(f0 + 0.9 * df * f, u + ": " + s);
+          });
+      save_bvh(base + ".bvh", c.skeleton, am.motion);
     } else {
       const Character& c = character("average");
       const AuthoredMotion am = make_motion(c, u.substr(8), [&](double f, const std::string& s) {

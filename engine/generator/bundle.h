@@ -5,6 +5,9 @@
 //   motions/<motion>.glb                        the average character + the clip
 //   motions/<motion>.bvh                        the clip on the average skeleton
 //   motions/<motion>.contacts.json              the contact annotation (annotation.h)
+//   references/<target>/<motion>.bvh            the same motion authored on each target
+//                                               (slim, bulky, child): the ground truth of the
+//                                               evaluation's position error
 //   README.md                                   what each file is, how to regenerate it
 //
 // for every motion of motion_names(), authored on the average character. The work is split
@@ -25,9 +28,12 @@ constexpr int kBundleSourceVertices = 5000;
 constexpr int kBundleTargetVertices = 10000;
 /// Presets of the bundled characters, source first.
 const std::vector<std::string>& bundle_presets();
+/// The contact motions authored on every target as ground truth (references/<target>/M.bvh).
+const std::vector<std::string>& bundle_reference_motions();
 
 /// Every unit, in the order make-assets writes them: "characters/<preset>" for each bundled
-/// preset, "motions/<motion>" for each motion, "README".
+/// preset, "motions/<motion>" for each motion, "references/<target>/<motion>" for each target
+/// preset and reference motion, "README".
 std::vector<std::string> bundle_units();
 /// The files (relative to the bundle folder) a unit writes. Throws tactile::Error for an
 /// unknown unit.

@@ -102,13 +102,33 @@ Metrics compute_metrics(const MetricsCase& in, const MetricsSettings& settings,
     out.foot_accuracy_per_frame[f] = agree / double(kFootJoints);
   }
 
-  // Position error against the copy reference.
+  // Position error against the ground truth when given, else against the copy motion.
   {
-    const auto sp = canon_poses_from_motion(src.skeleton, *in.source_rig, sm);
-    const auto ref = copy_canon_poses(*in.source_rig, *in.target_rig, sp);
+    std::vector<CanonPose> ref;
+    if (in.reference) {
+      const Motion* gt = in.reference;
+      Motion gt_resampled;
+      if (gt->joints != int(tgt.skeleton.size()))
+        throw Error("metrics: the reference motion has " + std::to_string(gt->joints) +
+                    " joints, the target skeleton " + std::to_string(tgt.skeleton.size()));
+      if (std::abs(gt->fps - sm.fps) > 1e-3f) {
+        gt_resampled = resample(*gt, sm.fps);
+        gt = &gt_resampled;
+      }
+      if (gt->frames < n)
+        throw Error("metrics: the reference motion has " + std::to_string(gt->frames) +
+                    " frames, the source motion " + std::to_string(n) +
+                    ": they are not the same clip");
+      ref = canon_poses_from_motion(tgt.skeleton, *in.target_rig, *gt);
+    } else {
+      const auto sp = canon_poses_from_motion(src.skeleton, *in.source_rig, sm);
+      ref = copy_canon_poses(*in.source_rig, *in.target_rig, sp);
+    }
+    out.position_from_reference = in.reference != nullptr;
     const double hn = in.target_rig->nkn_height;
     if (!(hn > 0)) throw Error(tgt.source_path, "target has no NKN height (bone lengths 0)");
     out.position_error_per_frame.resize(n);
+    out.position_distance_per_joint.fill(0.0);
     for (int f = 0; f < n; ++f) {
       CanonWorld a =
           canon_fk(*in.target_rig, canon_pose_from_motion(tgt.skeleton, *in.target_rig, *rm, f));
@@ -117,11 +137,16 @@ Metrics compute_metrics(const MetricsCase& in, const MetricsSettings& settings,
       int cnt = 0;
       for (int k = 0; k < kCanonCount; ++k) {
         if (!in.target_rig->present[k]) continue;
-        s += double((a.pos[k] - b.pos[k]).squaredNorm()) / hn;
+        const double d2 = double((a.pos[k] - b.pos[k]).squaredNorm());
+        s += d2 / hn;
+        out.position_distance_per_joint[k] += std::sqrt(d2) / std::max(n, 1);
         ++cnt;
       }
       out.position_error_per_frame[f] = cnt ? s / cnt : 0.0;
     }
+    for (int k = 0; k < kCanonCount; ++k)
+      if (!in.target_rig->present[k])
+        out.position_distance_per_joint[k] = std::numeric_limits<double>::quiet_NaN();
   }
 
   // Geometry: penetration (normalised mesh), contact distances, penetration rate.
@@ -218,6 +243,11 @@ nlohmann::json metrics_to_json(const Metrics& m) {
   j["contact_error_squared"] = num(m.contact_error_squared);
   j["foot_accuracy"] = num(m.foot_accuracy);
   j["position_error"] = num(m.position_error);
+  j["position_reference"] = m.position_from_reference ? "reference" : "copy";
+  nlohmann::json per_joint = nlohmann::json::object();
+  for (int k = 0; k < kCanonCount; ++k)
+    per_joint[kCanonName[k]] = num(m.position_distance_per_joint[k]);
+  j["position_distance_per_joint"] = per_joint;
   j["penetration_rate"] = num(m.penetration_rate);
   j["frames"] = m.frames;
   j["contact_frames"] = m.contact_frames;

@@ -19,8 +19,12 @@
 //  position_error    NKN's global position error: mean over frames and the canonical joints
 //                    present on the target of ||p - p_ref||^2 / h, h = CanonRig::nkn_height of
 //                    the target, p the canonical joint positions of the result, p_ref those of
-//                    the `copy` reference (copy_canon_poses of the source poses: same rotations,
-//                    hips displacement scaled by the leg ratio), both by canonical FK.
+//                    the reference motion, both by canonical FK. The reference is the case's
+//                    ground truth when one is given (MetricsCase::reference: the same motion
+//                    authored on the target itself, as the paper's Mixamo ground truth; the
+//                    generator makes one for every bundled target), else the `copy` motion
+//                    (copy_canon_poses of the source poses: same rotations, hips displacement
+//                    scaled by the leg ratio).
 //  penetration_rate  retarget/metrics/penetration_rate.h, per frame, mean over frames.
 //
 // Frames: when the result's frame rate differs from the source's, the result is resampled to
@@ -35,6 +39,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <array>
 #include <cstdint>
 #include <vector>
 
@@ -66,6 +71,10 @@ struct MetricsCase {
   const Motion* result = nullptr;                        ///< retargeted motion on target's skeleton
   const ContactAnalysis* contacts = nullptr;             ///< of source_motion on source
   const std::vector<uint32_t>* correspondence = nullptr; ///< source vertex -> target vertex
+  /// Optional ground truth on the target's skeleton (bind_motion.h), the same clip as
+  /// source_motion (resampled to its rate; at least as many frames): position_error is then
+  /// measured against it instead of against `copy`.
+  const Motion* reference = nullptr;
 };
 
 struct Metrics {
@@ -76,6 +85,10 @@ struct Metrics {
   double contact_error_squared = 0;
   double foot_accuracy = 0;
   double position_error = 0;
+  bool position_from_reference = false; ///< position_error against MetricsCase::reference
+  /// Mean over frames of ||p - p_ref|| (metres, not normalised) per canonical joint; NaN for
+  /// joints absent from the target. Says where a position error comes from.
+  std::array<double, kCanonCount> position_distance_per_joint{};
   double penetration_rate = 0;
   std::vector<double> penetration_per_frame;
   std::vector<double> contact_error_per_frame; ///< NaN for frames without contacts
@@ -97,8 +110,9 @@ Metrics compute_metrics(const Character& source, const Motion& source_motion,
                         const ContactAnalysis* contacts = nullptr, const ProgressFn& progress = {});
 
 /// Keys: penetration, contact_error, contact_error_squared, foot_accuracy, position_error,
-/// penetration_rate, frames, contact_frames, and per_frame: {penetration, contact_error,
-/// foot_accuracy, position_error, penetration_rate} arrays (NaN as null).
+/// position_reference ("reference" or "copy"), position_distance_per_joint (canonical joint
+/// name -> metres), penetration_rate, frames, contact_frames, and per_frame: {penetration,
+/// contact_error, foot_accuracy, position_error, penetration_rate} arrays (NaN as null).
 nlohmann::json metrics_to_json(const Metrics& m);
 
 } // namespace tactile

@@ -131,6 +131,7 @@ RetargetResult Retargeter::run(const RetargetSettings& settings, const ProgressF
     mc.result = &out;
     mc.contacts = &I.contacts;
     mc.correspondence = I.correspondence.empty() ? nullptr : &I.correspondence;
+    mc.reference = options.reference;
     MetricsSettings ms;
     ms.sigma = settings.weights.sigma;
     ms.geodesic = settings.weights.geodesic;

@@ -51,6 +51,9 @@ struct RunOptions {
   /// Frames to retarget, [first, last); last = -1 means to the end. (Online methods still run
   /// from frame 0 up to `last`; frames before `first` are then dropped.)
   int first = 0, last = -1;
+  /// Ground truth on the target's skeleton for the position error (MetricsCase::reference);
+  /// borrowed, may be null (then the error is against `copy`).
+  const Motion* reference = nullptr;
 };
 
 class Retargeter {

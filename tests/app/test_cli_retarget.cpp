@@ -13,7 +13,12 @@ namespace fs = std::filesystem;
 namespace {
 
 std::string tactile_cmd(const std::string& args) {
-  return "'" + tactile_binary() + "' " + args;
+  // Appended piecewise: "'" + std::string&& trips GCC 12's -Wrestrict false positive here.
+  std::string cmd = "'";
+  cmd += tactile_binary();
+  cmd += "' ";
+  cmd += args;
+  return cmd;
 }
 
 std::string mannequin() {
@@ -151,4 +156,40 @@ TEST_CASE("eval refuses a malformed cases file naming it", "[app]") {
   CHECK(run_command(tactile_cmd("eval --quiet --cases '" + dir.file("missing.json") + "'"), &log) ==
         1);
   CHECK(log.find("missing.json") != std::string::npos);
+}
+
+TEST_CASE("eval and retarget measure the position error against a case's reference", "[app]") {
+  const fs::path assets = source_path("assets");
+  TempDir dir;
+  {
+    std::ofstream f(dir.file("cases.json"));
+    f << "[{\"name\": \"clap\", \"source\": \"" << (assets / "motions/clap.glb").string()
+      << "\", \"target\": \"" << (assets / "characters/slim.glb").string()
+      << "\", \"reference\": \"" << (assets / "references/slim/clap.bvh").string() << "\"}]";
+  }
+  const std::string js = dir.file("t.json");
+  std::string log;
+  int rc = run_command(tactile_cmd("eval --quiet --cases '" + dir.file("cases.json") +
+                                   "' --methods copy --json '" + js + "'"),
+                       &log);
+  INFO(log);
+  REQUIRE(rc == 0);
+  const auto j = read_json(js);
+  const auto& copy = j["cases"][0]["methods"]["copy"];
+  CHECK(copy["position_reference"] == "reference");
+  // The copy is not the motion authored on slim: a non-zero error, under 10 cm RMS.
+  CHECK(copy["position_error"].get<double>() > 1e-7);
+  CHECK(copy["position_error"].get<double>() < 0.01);
+
+  // A reference that holds no motion is refused, naming the file; no output is left.
+  const std::string out = dir.file("x.bvh");
+  const std::string bad = (assets / "characters/slim.glb").string();
+  rc = run_command(tactile_cmd("retarget --quiet --source '" +
+                               (assets / "motions/clap.glb").string() + "' --target '" + bad +
+                               "' --method copy --out '" + out + "' --reference '" + bad + "'"),
+                   &log);
+  CHECK(rc == 1);
+  CHECK(log.find("slim.glb") != std::string::npos);
+  CHECK(log.find("holds no motion") != std::string::npos);
+  CHECK(!fs::exists(out));
 }

@@ -30,7 +30,7 @@ TEST_CASE("assets/ regenerates bit for bit from the generator", "[generator][bun
     total += have.size();
   }
   // The issue's budget is 10 MB for assets/ (network weights share it).
-  CHECK(total < 7'000'000);
+  CHECK(total < 10'000'000);
   // Nothing in characters/ or motions/ that the generator does not write.
   const auto files = bundle_files();
   const std::set<std::string> known(files.begin(), files.end());
@@ -44,7 +44,10 @@ TEST_CASE("assets/ regenerates bit for bit from the generator", "[generator][bun
 
 TEST_CASE("bundle units are listed and unknown units refused", "[generator][bundle]") {
   const auto units = bundle_units();
-  CHECK(units.size() == bundle_presets().size() + motion_names().size() + 1);
+  CHECK(units.size() == bundle_presets().size() + motion_names().size() +
+                            (bundle_presets().size() - 1) * bundle_reference_motions().size() + 1);
+  CHECK(bundle_unit_files("references/bulky/clap") ==
+        std::vector<std::string>{"references/bulky/clap.bvh"});
   CHECK(bundle_unit_files("motions/clap") ==
         std::vector<std::string>{"motions/clap.glb", "motions/clap.bvh",
                                  "motions/clap.contacts.json"});

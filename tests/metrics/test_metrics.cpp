@@ -89,6 +89,44 @@ TEST_CASE("metrics: copy vs copy has zero position error; separated parts do not
   CHECK(off.position_error == Approx(0.0025 / s.rt.nkn_height).epsilon(1e-3));
 }
 
+TEST_CASE("metrics: position error against a ground-truth reference", "[metrics]") {
+  Setup s(BodyShape{1.75f}, BodyShape{1.6f, 1.2f, 0.9f, 1.1f, 9, 14});
+  Motion sm = wave(s.src.character.skeleton, 20);
+  Motion result = copy_result(s, sm);
+  // The ground truth: the copy with the hips 4 cm to the side. The copy is then 4 cm off at
+  // every joint, and the reference itself has no error.
+  Motion truth = result;
+  for (int f = 0; f < truth.frames; ++f)
+    truth.translation(f, ci(Canon::Hips)).x() += 0.04f;
+  MetricsCase in = s.in(sm, result);
+  in.reference = &truth;
+  Metrics m = compute_metrics(in, fast());
+  CHECK(m.position_from_reference);
+  CHECK(m.position_error == Approx(0.0016 / s.rt.nkn_height).epsilon(1e-3));
+  for (int k = 0; k < kCanonCount; ++k)
+    CHECK(m.position_distance_per_joint[k] == Approx(0.04).epsilon(1e-3));
+  auto j = metrics_to_json(m);
+  CHECK(j["position_reference"] == "reference");
+  CHECK(j["position_distance_per_joint"]["LeftHand"].get<double>() == Approx(0.04).epsilon(1e-3));
+  MetricsCase self = s.in(sm, truth);
+  self.reference = &truth;
+  CHECK(compute_metrics(self, fast()).position_error == Approx(0.0).margin(1e-9));
+  CHECK(metrics_to_json(compute_metrics(s.in(sm, result), fast()))["position_reference"] == "copy");
+
+  // A reference at another rate is resampled; a shorter one or another skeleton is refused.
+  Motion truth60 = resample(truth, 60.0f);
+  in.reference = &truth60;
+  CHECK(compute_metrics(in, fast()).position_error ==
+        Approx(0.0016 / s.rt.nkn_height).epsilon(2e-3));
+  Motion short_truth = make_motion(s.tgt.character.skeleton, 10, 30.0f, nullptr);
+  in.reference = &short_truth;
+  CHECK_THROWS_WITH(compute_metrics(in, fast()), Catch::Contains("not the same clip"));
+  Motion other = truth;
+  other.joints = 3;
+  in.reference = &other;
+  CHECK_THROWS_WITH(compute_metrics(in, fast()), Catch::Contains("reference motion has 3 joints"));
+}
+
 TEST_CASE("metrics: an arm swung through the torso penetrates", "[metrics]") {
   Setup s(BodyShape{1.75f}, BodyShape{1.75f});
   const Skeleton& sk = s.src.character.skeleton;
