@@ -2,6 +2,7 @@
 
 #include "engine/core/error.h"
 #include "engine/render/shaders_embedded.h"
+#include "engine/render/shadow_proxy.h"
 
 #include <glm/gtc/type_ptr.hpp>
 
@@ -175,8 +176,9 @@ struct Renderer::Impl {
   struct GpuMesh {
     GLuint vao = 0, vbo = 0, ebo = 0;
     GLuint posed_vao = 0; // the same triangles over skinned vertices (attributes set per draw)
-    GLenum cull = 0;      // GL_BACK / GL_FRONT for closed, consistently wound meshes, 0 = none
-    int vertices = 0, triangles = 0, joints = 0, influences = 4;
+    GLuint shadow_vao = 0, shadow_ebo = 0; // the coarse shadow triangles (shadow_proxy.h)
+    GLenum cull = 0; // GL_BACK / GL_FRONT for closed, consistently wound meshes, 0 = none
+    int vertices = 0, triangles = 0, shadow_triangles = 0, joints = 0, influences = 4;
     float height = 1.0f;
     bool alive = false;
   };
@@ -293,8 +295,10 @@ struct Renderer::Impl {
   void free_mesh(GpuMesh& m) {
     gl.DeleteVertexArrays(1, &m.vao);
     gl.DeleteVertexArrays(1, &m.posed_vao);
+    gl.DeleteVertexArrays(1, &m.shadow_vao);
     gl.DeleteBuffers(1, &m.vbo);
     gl.DeleteBuffers(1, &m.ebo);
+    gl.DeleteBuffers(1, &m.shadow_ebo);
     m = GpuMesh{};
   }
 
@@ -380,6 +384,15 @@ struct Renderer::Impl {
     gl.BindBuffer(GL_ELEMENT_ARRAY_BUFFER, m.ebo);
     for (GLuint a = 0; a < 3; ++a)
       gl.EnableVertexAttribArray(a);
+    const auto shadow_tris = shadow_proxy_triangles(mesh, c.skin);
+    m.shadow_triangles = int(shadow_tris.size());
+    gl.GenVertexArrays(1, &m.shadow_vao);
+    gl.GenBuffers(1, &m.shadow_ebo);
+    gl.BindVertexArray(m.shadow_vao);
+    gl.BindBuffer(GL_ELEMENT_ARRAY_BUFFER, m.shadow_ebo);
+    gl.BufferData(GL_ELEMENT_ARRAY_BUFFER, GLsizeiptr(shadow_tris.size() * 12), shadow_tris.data(),
+                  GL_STATIC_DRAW);
+    gl.EnableVertexAttribArray(0); // the shadow pass reads positions only
     gl.BindVertexArray(0);
     gl.check("mesh upload");
     for (size_t i = 0; i < meshes.size(); ++i)
@@ -556,8 +569,8 @@ struct Renderer::Impl {
     gl.Disable(GL_RASTERIZER_DISCARD);
   }
 
-  // The lit pass, or the shadow pass (flattened, one flat colour, back faces culled: a closed
-  // mesh's front faces alone cover its shadow, which halves the stencilled overdraw).
+  // The lit pass, or the shadow pass (the coarse shadow triangles of shadow_proxy.h flattened,
+  // one flat colour, back faces culled: a closed mesh's front faces alone cover its shadow).
   void draw_instances(size_t view_index, const View& v, const glm::mat4& vp, bool shadow_pass) {
     Program& p = shadow_pass ? shadow : lit;
     gl.UseProgram(p.id);
@@ -600,9 +613,15 @@ struct Renderer::Impl {
           gl.Disable(GL_CULL_FACE);
         }
       }
-      gl.BindVertexArray(m.posed_vao);
       const GLsizei stride = sizeof(PosedVertex);
       auto at = [&](size_t field) { return reinterpret_cast<void*>(sl.posed + field); };
+      if (shadow_pass) {
+        gl.BindVertexArray(m.shadow_vao);
+        gl.VertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, stride, at(offsetof(PosedVertex, world)));
+        gl.DrawElements(GL_TRIANGLES, m.shadow_triangles * 3, GL_UNSIGNED_INT, nullptr);
+        continue;
+      }
+      gl.BindVertexArray(m.posed_vao);
       gl.VertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, stride, at(offsetof(PosedVertex, world)));
       gl.VertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, stride, at(offsetof(PosedVertex, normal)));
       gl.VertexAttribPointer(2, 4, GL_FLOAT, GL_FALSE, stride, at(offsetof(PosedVertex, overlay)));

@@ -12,7 +12,8 @@
 // (transform feedback) that the lit and the shadow passes read: per frame only the joint
 // matrices (and the overlay colours/flags, when any) are uploaded. Per frame and view: background
 // gradient, ground grid with contact blobs, planar shadows (stencilled so overlaps do not darken
-// twice), lit characters, lines (contacts, skeleton), labels.
+// twice; drawn with a coarse proxy of each mesh over the same skinned vertices, shadow_proxy.h),
+// lit characters, lines (contacts, skeleton), labels.
 #pragma once
 
 #include "engine/core/model.h"
