@@ -335,12 +335,28 @@ ViewerApp::ViewerApp(ViewerOptions options, ViewerHooks hooks)
     io.IniFilename = nullptr; // the layout is fixed; prefs live in viewer.json
     ImGui::StyleColorsLight();
     ImGui::GetStyle().WindowRounding = 0.0f;
+    // Texture sampling is a large part of the UI's cost under llvmpipe: glyphs rasterised at
+    // their pixel size and snapped to whole pixels, and anti-aliased lines drawn as geometry,
+    // let the atlas be sampled GL_NEAREST (texel centres land on pixel centres: same text).
+    ImGui::GetStyle().AntiAliasedLinesUseTex = false;
     const std::string font = render::Font::find_default_path();
-    if (!font.empty()) io.Fonts->AddFontFromFileTTF(font.c_str(), 15.0f);
+    if (!font.empty()) {
+      ImFontConfig cfg;
+      cfg.OversampleH = cfg.OversampleV = 1;
+      cfg.PixelSnapH = true;
+      io.Fonts->AddFontFromFileTTF(font.c_str(), 15.0f, &cfg);
+    }
     ImGui_ImplGlfw_InitForOpenGL(s.window, true);
-    if (!ImGui_ImplOpenGL3_Init("#version 330 core"))
+    if (!ImGui_ImplOpenGL3_Init("#version 330 core") || !ImGui_ImplOpenGL3_CreateDeviceObjects())
       throw Error("view", "Dear ImGui's OpenGL 3 backend did not start");
     s.imgui_ready = true;
+    {
+      const render::Gl& gl = s.renderer->gl();
+      gl.BindTexture(GL_TEXTURE_2D, GLuint(reinterpret_cast<intptr_t>(io.Fonts->TexID)));
+      gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+      gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+      gl.BindTexture(GL_TEXTURE_2D, 0);
+    }
   } catch (...) {
     if (s.imgui_ready) {
       ImGui_ImplOpenGL3_Shutdown();
