@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <optional>
 
 namespace tactile::viewer {
 
@@ -49,7 +50,7 @@ void files_section(ViewerState& s) {
   ImGui::TextDisabled("(or drop files on the window)");
   if (!s.prefs.recent.empty() && ImGui::TreeNode("Recent files")) {
     for (const auto& r : s.prefs.recent)
-      if (ImGui::Selectable(r.c_str())) s.dropped = r;
+      if (ImGui::Selectable(r.c_str())) s.dropped = {r};
     ImGui::TreePop();
   }
 }
@@ -327,51 +328,18 @@ void drop_window(ViewerState& s) {
                           ImGuiCond_Always, ImVec2(0.5f, 0.5f));
   ImGui::Begin("Open file", nullptr,
                ImGuiWindowFlags_AlwaysAutoResize | ImGuiWindowFlags_NoCollapse);
-  ImGui::TextUnformatted(s.dropped.c_str());
-  // The open files are the shown scene's (the text fields may hold unsubmitted edits).
-  OpenRequest r = s.scene ? s.scene->request : OpenRequest{};
-  const std::vector<std::string> targets = r.targets;
-  std::vector<std::string> files;
-  {
-    size_t a = 0;
-    while (a <= s.dropped.size()) {
-      size_t b = s.dropped.find(',', a);
-      if (b == std::string::npos) b = s.dropped.size();
-      if (b > a) files.push_back(s.dropped.substr(a, b - a));
-      a = b + 1;
-    }
-  }
-  bool go = false;
-  if (ImGui::Button("Source (with its clip)")) {
-    r.source = files.front();
-    r.motion.clear();
-    r.clip.clear();
-    r.targets = targets;
-    go = true;
-  }
+  for (const auto& f : s.dropped)
+    ImGui::TextUnformatted(f.c_str());
+  std::optional<DropRole> role;
+  if (ImGui::Button("Source (with its clip)")) role = DropRole::Source;
   ImGui::SameLine();
-  if (ImGui::Button("Motion")) {
-    r.motion = files.front();
-    r.clip.clear();
-    r.targets = targets;
-    go = true;
-  }
-  if (ImGui::Button("Add target")) {
-    r.targets = targets;
-    r.targets.insert(r.targets.end(), files.begin(), files.end());
-    go = true;
-  }
+  if (ImGui::Button("Motion")) role = DropRole::Motion;
+  if (ImGui::Button("Add target")) role = DropRole::AddTargets;
   ImGui::SameLine();
-  if (ImGui::Button("Replace targets")) {
-    r.targets = files;
-    go = true;
-  }
+  if (ImGui::Button("Replace targets")) role = DropRole::ReplaceTargets;
   ImGui::SameLine();
   if (ImGui::Button("Cancel")) s.dropped.clear();
-  if (go) {
-    s.dropped.clear();
-    s.open(r);
-  }
+  if (role) s.open_dropped(*role);
   ImGui::End();
 }
 

@@ -31,11 +31,7 @@ void on_glfw_error(int code, const char* text) {
 void on_drop(GLFWwindow* w, int count, const char** paths) {
   auto* s = static_cast<ViewerState*>(glfwGetWindowUserPointer(w));
   if (!s || count <= 0) return;
-  s->dropped.clear();
-  for (int i = 0; i < count; ++i) {
-    if (i) s->dropped += ',';
-    s->dropped += paths[i];
-  }
+  s->drop(std::vector<std::string>(paths, paths + count));
 }
 
 std::vector<std::string> split_commas(const std::string& text) {
@@ -106,6 +102,49 @@ void ViewerState::open(const OpenRequest& r) {
   clip = r.clip;
   targets_text = join_commas(r.targets);
   session->open(r, settings);
+}
+
+OpenRequest drop_request(const OpenRequest& current, const std::vector<std::string>& files,
+                         DropRole role) {
+  OpenRequest r = current;
+  if (files.empty()) return r;
+  switch (role) {
+  case DropRole::Source:
+    r.source = files.front();
+    r.motion.clear();
+    r.clip.clear();
+    break;
+  case DropRole::Motion:
+    r.motion = files.front();
+    r.clip.clear();
+    break;
+  case DropRole::AddTargets:
+    r.targets.insert(r.targets.end(), files.begin(), files.end());
+    break;
+  case DropRole::ReplaceTargets:
+    r.targets = files;
+    break;
+  }
+  return r;
+}
+
+void ViewerState::drop(std::vector<std::string> paths) {
+  std::erase_if(paths, [](const std::string& p) { return p.empty(); });
+  dropped = std::move(paths);
+}
+
+void ViewerState::open_dropped(DropRole role) {
+  if (dropped.empty()) return;
+  // The open files are the shown scene's (the text fields may hold unsubmitted edits).
+  const OpenRequest r = drop_request(scene ? scene->request : OpenRequest{}, dropped, role);
+  dropped.clear();
+  open(r);
+}
+
+void ViewerState::poll_messages() {
+  if (!session) return;
+  for (Message& m : session->take_messages())
+    note(m.kind, m.text);
 }
 
 void ViewerState::open_from_fields() {
@@ -394,8 +433,7 @@ double ViewerApp::draw_frame() {
   layout_view(s);
   const bool batch = s.options.frames > 0;
   const bool idle = !s.session->busy(); // before taking results: see run()
-  for (Message& m : s.session->take_messages())
-    s.note(m.kind, m.text);
+  s.poll_messages();
   try {
     if (auto st = s.session->take_scene()) {
       const bool first = !s.scene;

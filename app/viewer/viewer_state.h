@@ -15,6 +15,14 @@ struct GLFWwindow;
 
 namespace tactile::viewer {
 
+/// What dropped files are: the source (with its clip), a motion for it, targets to add, or the
+/// targets replacing the shown ones.
+enum class DropRole { Source, Motion, AddTargets, ReplaceTargets };
+
+/// The request that opens `files` in `role` with the rest of `current` kept. Pure.
+OpenRequest drop_request(const OpenRequest& current, const std::vector<std::string>& files,
+                         DropRole role);
+
 struct ViewerState {
   ViewerOptions options;
   ViewerHooks hooks;
@@ -43,7 +51,7 @@ struct ViewerState {
   std::string export_path = "retargeted.glb", screenshot_path = "tactile-view.png";
   int export_target = 0;
   int plot_target = 0;
-  std::string dropped; ///< a dropped or recent file waiting for "use as ..."
+  std::vector<std::string> dropped; ///< dropped or recent files waiting for "use as ..."
 
   std::deque<Message> log;         ///< newest last, a few dozen kept
   std::vector<std::string> errors; ///< shown in the error window until dismissed
@@ -55,6 +63,13 @@ struct ViewerState {
 
   // Actions (viewer_app.cpp).
   void open(const OpenRequest& r);
+  /// Files dropped on the window (the GLFW drop callback): kept until the user says what they
+  /// are (open_dropped) or dismisses them.
+  void drop(std::vector<std::string> paths);
+  /// Opens the dropped files in `role` next to the shown scene's files, and forgets them.
+  void open_dropped(DropRole role);
+  /// Moves the worker's messages into the log (errors into the error window).
+  void poll_messages();
   void open_from_fields();
   void retarget();
   void settings_changed();
