@@ -99,6 +99,26 @@ void bench_view(const bench::Options& o, bench::Report& r) {
   r.add("frame_ms_p90", percentile(idle, 0.9), "ms", "90th percentile frame time");
   r.add("cpu_ms_per_frame", cpu, "ms", "process CPU time per frame, all threads");
 
+  // What the frame time goes to: the same frames without the overlays, then without the UI
+  // panels (the 3D view then fills the window: more pixels of scene, none of UI).
+  auto median_of = [&](int n) {
+    std::vector<double> t;
+    for (int i = 0; i < 2; ++i)
+      app->draw_frame(); // settle (ImGui lays out over two frames)
+    for (int i = 0; i < n; ++i)
+      t.push_back(app->draw_frame());
+    return bench::median(t);
+  };
+  const int part = std::max(20, frames / 2);
+  app->set_overlays(render::OverlayFlags::parse("none"));
+  r.add("frame_ms_no_overlays", median_of(part), "ms",
+        "median frame time, overlays off (no contact/penetration/foot colours, lines, labels)");
+  app->set_overlays(render::OverlayFlags::parse("all"));
+  app->set_panels_hidden(true);
+  r.add("frame_ms_no_panels", median_of(part), "ms",
+        "median frame time, all overlays, UI panels hidden (Tab): the view fills the window");
+  app->set_panels_hidden(false);
+
   // A retarget on the worker thread while the window keeps drawing.
   RetargetSettings s;
   s.method = Method::Optimize;

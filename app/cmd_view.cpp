@@ -141,7 +141,8 @@ int run(int argc, char** argv) {
               "$TACTILE_VIEWER_CONFIG), then the flags. --frames N renders N frames once loaded\n"
               "and exits (with --screenshot: a PNG of the last one; exit 1 if an error showed).\n"
               "Keys: space play/pause, left/right step (shift: 10), home/end, F frame all,\n"
-              "1 front, 2 back, 3 side, 7 top; drag orbit, right-drag pan, wheel zoom.");
+              "1 front, 2 back, 3 side, 7 top, Tab hide/show the panels; drag orbit,\n"
+              "right-drag pan, wheel zoom.");
   p.option("--source", "S", "source character (.glb/.gltf/.bvh)", &o.open.source)
       .option("--motion", "M", "motion file on the source's skeleton (default: a clip of S)",
               &o.open.motion)

@@ -346,9 +346,11 @@ void drop_window(ViewerState& s) {
 } // namespace
 
 void draw_panels(ViewerState& s) {
-  left_panel(s);
-  right_panel(s);
-  timeline(s);
+  if (!s.panels_hidden) {
+    left_panel(s);
+    right_panel(s);
+    timeline(s);
+  }
   error_window(s);
   drop_window(s);
 }

@@ -286,6 +286,7 @@ void handle_input(ViewerState& s) {
   if (pressed(GLFW_KEY_HOME)) s.playback.set_frame(0);
   if (pressed(GLFW_KEY_END)) s.playback.set_frame(s.playback.frames() - 1);
   if (pressed(GLFW_KEY_F)) s.frame_all();
+  if (pressed(GLFW_KEY_TAB)) s.panels_hidden = !s.panels_hidden;
   const std::pair<int, render::CameraPreset> presets[] = {{GLFW_KEY_1, render::CameraPreset::Front},
                                                           {GLFW_KEY_2, render::CameraPreset::Back},
                                                           {GLFW_KEY_3, render::CameraPreset::Side},
@@ -305,6 +306,7 @@ void layout_view(ViewerState& s) {
   s.right_px = std::clamp(w * 24 / 100, 240, 380);
   if (s.left_px + s.right_px > w * 3 / 4) s.left_px = s.right_px = w * 3 / 8;
   s.bottom_px = std::clamp(h / 7, 92, 120);
+  if (s.panels_hidden) s.left_px = s.right_px = s.bottom_px = 0;
   s.view_x = s.left_px;
   s.view_y = 0;
   s.view_w = std::max(1, w - s.left_px - s.right_px);
@@ -524,6 +526,15 @@ bool ViewerApp::wait_ready(double seconds) {
 void ViewerApp::start_retarget(const RetargetSettings& settings) {
   s_->settings = settings;
   s_->retarget();
+}
+
+void ViewerApp::set_overlays(const render::OverlayFlags& flags) {
+  s_->prefs.overlays = flags;
+  s_->overlays_changed();
+}
+
+void ViewerApp::set_panels_hidden(bool hidden) {
+  s_->panels_hidden = hidden;
 }
 
 bool ViewerApp::busy() const {

@@ -60,6 +60,10 @@ public:
   bool wait_ready(double seconds);
   /// Starts a retarget with `settings` in the background (as the Retarget button does).
   void start_retarget(const RetargetSettings& settings);
+  /// The overlay toggles of the View panel.
+  void set_overlays(const render::OverlayFlags& flags);
+  /// Hides the panels (as the Tab key does): the 3D view takes the whole window.
+  void set_panels_hidden(bool hidden);
   bool busy() const;
   /// Vertex counts of the characters shown (source first).
   std::vector<int> vertex_counts() const;

@@ -45,6 +45,7 @@ struct ViewerState {
   int fb_width = 0, fb_height = 0;
   int left_px = 0, right_px = 0, bottom_px = 0;
   int view_x = 0, view_y = 0, view_w = 1, view_h = 1;
+  bool panels_hidden = false; ///< Tab: the 3D view takes the whole window (errors still show)
 
   // Text fields.
   std::string source_path, motion_path, clip, targets_text;
