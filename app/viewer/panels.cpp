@@ -197,7 +197,10 @@ void plot(const char* label, const std::vector<double>& values, int frame, ImU32
   }
   char overlay[64];
   const double cur = frame >= 0 && frame < int(values.size()) ? values[size_t(frame)] : NAN;
-  std::snprintf(overlay, sizeof overlay, "%s %.4g", label, cur);
+  if (std::isfinite(cur))
+    std::snprintf(overlay, sizeof overlay, "%s %.4g", label, cur);
+  else // e.g. the contact error of a frame without contacts (plotted as 0)
+    std::snprintf(overlay, sizeof overlay, "%s - (none this frame)", label);
   ImGui::PushStyleColor(ImGuiCol_PlotLines, color);
   ImGui::PlotLines("##plot", v.data(), int(v.size()), 0, overlay, 0.0f, hi > 0 ? hi * 1.1f : 1.0f,
                    ImVec2(ImGui::GetContentRegionAvail().x, 56)); // 1.86: -1 is not "fill" here
