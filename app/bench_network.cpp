@@ -94,6 +94,15 @@ void bench_network(const Options& o, Report& r) {
     r.add("network_eso_detect_once_fps", fps_of(once, s, eso_runs), "frames/s",
           "network+eso, N = 30, one collision detection per frame");
   }
+  {
+    EsoOptions eo;
+    eo.skip_inactive_frames = true;
+    NetworkRetargeter skip(weights, rt.source_rig(), target, rt.target_rig(), nullptr, eo);
+    skip.run(rt.source_poses(), std::vector<FrameInputs>(in.begin(), in.begin() + 1), motion.fps,
+             s);
+    r.add("network_eso_skip_inactive_fps", fps_of(skip, s, eso_runs), "frames/s",
+          "network+eso, N = 30, no steps on frames without contacts or penetrations");
+  }
   RetargetSettings no_int = s;
   no_int.weights.beta = 0;
   r.add("network_eso_no_int_fps", fps_of(*net, no_int, eso_runs), "frames/s",
@@ -106,14 +115,28 @@ void bench_network(const Options& o, Report& r) {
     NetworkRetargeter one(weights, rt.source_rig(), target, rt.target_rig(), nullptr, eo);
     RetargetSettings es = s;
     es.iterations = 30;
+    // One frame first: the geodesic table is built on the first detection, outside the figures.
+    one.run(rt.source_poses(), std::vector<FrameInputs>(in.begin(), in.begin() + 1), motion.fps,
+            es);
     one.reset(motion.fps);
-    double before = 0, after = 0;
+    double before = 0, after = 0, detect = 0, forward = 0, backward = 0;
     for (int t = 0; t < frames; ++t) {
       one.step(rt.source_poses()[t], in[t], es, true);
-      before += one.last_eso_stats().energy_start;
-      after += one.last_eso_stats().energy_end;
+      const EsoFrameStats& st = one.last_eso_stats();
+      before += st.energy_start;
+      after += st.energy_end;
+      detect += st.detect_seconds, forward += st.forward_seconds, backward += st.backward_seconds;
     }
     const char* name = solver == EsoSolver::Adam ? "adam" : "gd";
+    if (solver == EsoSolver::Adam) {
+      // Where an ESO frame's time goes.
+      r.add("eso_detect_ms", 1e3 * detect / frames, "ms/frame",
+            "collision detection + active set, per frame (3 detections of 30 steps)");
+      r.add("eso_forward_ms", 1e3 * forward / frames, "ms/frame",
+            "30 decoder steps + FK + skinning of the active vertices + E_full, per frame");
+      r.add("eso_backward_ms", 1e3 * backward / frames, "ms/frame",
+            "30 backward passes + Adam updates, per frame");
+    }
     r.add(std::string("eso_") + name + "_energy_before", before / frames, "E_full",
           "mean E_full(t) of the plain decode (the first ESO evaluation)");
     r.add(

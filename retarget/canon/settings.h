@@ -12,10 +12,14 @@ struct EnergyWeights {
   /// self-contact (E_j2j, in m^2: a 1 cm gap costs 1e-4, so the term needs a large weight to
   /// hold contacts against E_int and E_weak; 1000 measured, see README "Choosing the weights")
   double lambda = 1000.0;
-  double beta = 1.0;              ///< interpenetration (E_int)
-  double gamma = 1.0;             ///< foot contact (E_foot)
-  double omega = 1.0;             ///< end-effector velocities (E_ee)
-  double rho = 1.0;               ///< joint rotations inside E_weak
+  double beta = 1.0; ///< interpenetration (E_int)
+  /// foot contact (E_foot, in m^2 per frame like E_j2j: with 1 planted feet slid 2-3 cm over a
+  /// standing clip and the body drifted with them; 100 measured, README "Weights")
+  double gamma = 100.0;
+  double omega = 1.0; ///< end-effector velocities (E_ee)
+  /// joint rotations inside E_weak (10 measured: with 1 the optimiser bent the spine and neck
+  /// to help the hands, position error 3.6x higher against the motion authored on the target)
+  double rho = 10.0;
   double sigma = 0.5;             ///< cone distance field parameter of E_int
   bool geodesic = true;           ///< geodesic weights of Eq. 5 in E_int
   double geodesic_strength = 1.0; ///< 0..1: w = (1 - s) + s * w_geodesic

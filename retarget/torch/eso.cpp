@@ -14,6 +14,7 @@
 #include "retarget/torch/network_model.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <optional>
 
@@ -22,6 +23,11 @@ namespace tactile {
 using net::Tensor;
 
 namespace {
+
+using Clock = std::chrono::steady_clock;
+double seconds_since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
 
 bool needs_table(const EnergyWeights& w) {
   return w.beta > 0 && w.geodesic && w.geodesic_strength > 0;
@@ -226,12 +232,26 @@ struct NetworkRetargeter::Impl {
       torch::optim::Adam adam(std::move(groups), torch::optim::AdamOptions(s.step));
       Active act;
       for (int n = 0; n < s.iterations; ++n) {
+        Clock::time_point t0 = Clock::now();
         std::vector<Tensor> hidden = dec_state;
         net::FrameOut f = decode(z, d, hidden);
         Tensor hips = prev_hips + f.root_velocity;
-        if (n % every == 0) act = detect(in, w, f.local.detach(), hips.detach());
+        if (n % every == 0) {
+          Clock::time_point td = Clock::now();
+          act = detect(in, w, f.local.detach(), hips.detach());
+          const double dt = seconds_since(td);
+          stats.detect_seconds += dt;
+          stats.forward_seconds -= dt;
+        }
+        if (n == 0 && options.skip_inactive_frames && !act.has_contacts && !act.has_pen) {
+          stats.skipped = true;
+          stats.forward_seconds += seconds_since(t0);
+          break;
+        }
         Tensor e = energy_of(act, k, w, any_foot, f.local, hips, f.root_velocity, prev_pos);
         if (n == 0) stats.energy_start = e.item<double>();
+        stats.forward_seconds += seconds_since(t0);
+        t0 = Clock::now();
         adam.zero_grad();
         e.backward();
         if (options.solver == EsoSolver::GradientDescent) {
@@ -241,6 +261,7 @@ struct NetworkRetargeter::Impl {
         } else {
           adam.step();
         }
+        stats.backward_seconds += seconds_since(t0);
         ++stats.steps;
       }
       z = z.detach();
@@ -251,6 +272,7 @@ struct NetworkRetargeter::Impl {
       Tensor hips = prev_hips + f.root_velocity;
       stats.energy_end =
           energy_of(act, k, w, any_foot, f.local, hips, f.root_velocity, prev_pos).item<double>();
+      if (stats.skipped) stats.energy_start = stats.energy_end;
     }
     torch::NoGradGuard ng;
     std::vector<Tensor> hidden = dec_state;

@@ -97,6 +97,10 @@ struct EsoOptions {
   /// Keep the ESO-updated h_enc(t) as the encoder's state for frame t+1 (the paper leaves it
   /// open); off: the encoder runs on the source alone and only the decoded frame changes.
   bool carry_encoder_state = false;
+  /// Frames whose plain decode has no self-contact pair to hold and no penetrating triangle
+  /// pair (the first detection) take no ESO steps: the geometric terms are inactive there and
+  /// the decode already minimises the rest (it was trained on the same energy).
+  bool skip_inactive_frames = false;
   /// Intra-op threads of LibTorch (process-wide; 0 leaves the global setting). 1 is the
   /// measured best: with 2, perf of `tactile eval` showed ~70 % of the samples in OpenMP
   /// spin-waits (the ops of one frame are too small to split; the idle worker spins).
@@ -105,11 +109,15 @@ struct EsoOptions {
 
 /// What the last frame's ESO did.
 struct EsoFrameStats {
-  int steps = 0;            ///< gradient steps taken
-  double energy_start = 0;  ///< E_full(t) of the plain decode (pairs of the first detection)
-  double energy_end = 0;    ///< E_full(t) after the last step (pairs of the last detection)
-  int colliding_pairs = 0;  ///< pairs of the last detection
-  int skinned_vertices = 0; ///< differentiable skinning subset of the last detection
+  int steps = 0;               ///< gradient steps taken
+  bool skipped = false;        ///< no steps: inactive frame (EsoOptions::skip_inactive_frames)
+  double energy_start = 0;     ///< E_full(t) of the plain decode (pairs of the first detection)
+  double energy_end = 0;       ///< E_full(t) after the last step (pairs of the last detection)
+  int colliding_pairs = 0;     ///< pairs of the last detection
+  int skinned_vertices = 0;    ///< differentiable skinning subset of the last detection
+  double detect_seconds = 0;   ///< collision detection and active-set building
+  double forward_seconds = 0;  ///< decoder steps, FK, skinning and E_full of the ESO steps
+  double backward_seconds = 0; ///< backward passes and the optimiser's updates
 };
 
 /// Retargets with the trained network onto one target (any mesh, any vertex count). Built once

@@ -86,6 +86,9 @@ TEST_CASE("optimize lowers E_full on a frame with a forced contact", "[torch]") 
   RetargetSettings s;
   s.method = Method::Optimize;
   s.weights.lambda = 10;
+  // A 1.6 m gap closed in 60 iterations: a light rotation prior (the default, 10, holds the
+  // arms near the source pose on purpose).
+  s.weights.rho = 1;
   s.iterations = 60;
   s.step = 0.03;
   for (FrameSolver solver : {FrameSolver::Adam, FrameSolver::Lbfgs}) {
