@@ -100,8 +100,42 @@ viewer::LoadedInputs load_for_viewer(viewer::OpenRequest r) {
 
 // Stored settings (settings_to_json's keys) back into RetargetSettings through apply_setting,
 // so prefs and --set share one parser. Unknown or bad entries are skipped with a warning.
-RetargetSettings settings_from_prefs(const nlohmann::json& j) {
+// The stored settings with the values the user never changed moved to the current defaults:
+// the file keeps the defaults it was written with ("defaults"); a value equal to its old
+// default follows a changed default. Files without "defaults" predate this: their weights and
+// optimiser values are reset to the current defaults (the method and weights file are kept).
+nlohmann::json migrate_stored_settings(const nlohmann::json& stored) {
+  const nlohmann::json now = settings_to_json(RetargetSettings{});
+  nlohmann::json j = stored;
+  j.erase("defaults");
+  const auto old = stored.find("defaults");
+  const bool versioned = old != stored.end() && old->is_object();
+  bool reset = false;
+  for (auto& [key, v] : j.items()) {
+    if (key == "method" || key == "weights" || !now.contains(key)) continue;
+    if (versioned) {
+      auto d = old->find(key);
+      if (d != old->end() && *d != now[key] && v == *d) v = now[key];
+    } else if (v != now[key]) {
+      v = now[key];
+      reset = true;
+    }
+  }
+  if (reset)
+    std::fprintf(stderr, "tactile view: note: stored energy weights are from an older version "
+                         "of Tactile; using the current defaults\n");
+  return j;
+}
+
+nlohmann::json settings_for_prefs(const RetargetSettings& s) {
+  nlohmann::json j = settings_to_json(s);
+  j["defaults"] = settings_to_json(RetargetSettings{});
+  return j;
+}
+
+RetargetSettings settings_from_prefs(const nlohmann::json& stored) {
   RetargetSettings s;
+  const nlohmann::json j = migrate_stored_settings(stored);
   for (const auto& [key, v] : j.items()) {
     if (key == "weights") {
       if (v.is_string()) s.network_weights = v.get<std::string>();
@@ -188,7 +222,7 @@ int run(int argc, char** argv) {
   o.settings = s;
   viewer::ViewerHooks hooks;
   hooks.load = load_for_viewer;
-  hooks.settings_to_json = settings_to_json;
+  hooks.settings_to_json = settings_for_prefs;
   viewer::ViewerApp app(std::move(o), std::move(hooks));
   return app.run();
 }

@@ -242,4 +242,35 @@ TEST_CASE("tactile view refuses bad flags and keeps its settings between runs", 
   CHECK(j["settings"]["method"].get<std::string>() == "copy-ik");
   CHECK(j["recent"].size() == 2);
   CHECK(j["recent"][0].get<std::string>() == fx.target);
+
+  // Values the user never changed follow changed defaults; values they set are kept. A file
+  // of a version without stored defaults gets the current weights.
+  const nlohmann::json now = j["settings"]["defaults"];
+  REQUIRE(now.is_object());
+  nlohmann::json edited = j;
+  edited["settings"]["gamma"] = 7.0;             // equal to the (pretend) old default
+  edited["settings"]["defaults"]["gamma"] = 7.0; // a default that has changed since
+  edited["settings"]["lambda"] = 3.5;            // set by the user (old default: the current)
+  {
+    std::ofstream f(cfg);
+    f << edited.dump();
+  }
+  rc = run_command(view_command(cfg, files + " --frames 1"), &out);
+  REQUIRE(rc == 0);
+  j = nlohmann::json::parse(std::ifstream(cfg));
+  CHECK(j["settings"]["gamma"] == now["gamma"]);
+  CHECK(j["settings"]["lambda"].get<double>() == 3.5);
+  nlohmann::json old = j;
+  old["settings"].erase("defaults");
+  old["settings"]["rho"] = 1.0;
+  {
+    std::ofstream f(cfg);
+    f << old.dump();
+  }
+  rc = run_command(view_command(cfg, files + " --frames 1"), &out);
+  REQUIRE(rc == 0);
+  CHECK(out.find("older version") != std::string::npos);
+  j = nlohmann::json::parse(std::ifstream(cfg));
+  CHECK(j["settings"]["rho"] == now["rho"]);
+  CHECK(j["settings"]["method"].get<std::string>() == "copy-ik");
 }
