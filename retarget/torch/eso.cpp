@@ -10,6 +10,7 @@
 #include "engine/core/error.h"
 #include "engine/geometry/geodesic.h"
 #include "retarget/canon/foot_ik.h"
+#include "retarget/torch/active_set.h"
 #include "retarget/torch/network_collisions.h"
 #include "retarget/torch/network_model.h"
 
@@ -66,7 +67,7 @@ struct NetworkRetargeter::Impl {
   int frame = 0;
 
   // Scratch of the active set.
-  std::vector<int> vertex_slot, triangle_slot;
+  energy::ActiveSetBuilder active_builder;
   std::vector<TrianglePair> found;
   std::vector<float> weights;
 
@@ -87,8 +88,7 @@ struct NetworkRetargeter::Impl {
     rig = energy::TorchRig::build(trig);
     mesh = target.mesh;
     collisions.emplace(target, trig);
-    vertex_slot.assign(mesh.vertex_count(), -1);
-    triangle_slot.assign(mesh.triangles.size(), -1);
+    active_builder = energy::ActiveSetBuilder(mesh.vertex_count(), mesh.triangles);
     torch::NoGradGuard ng;
     condition = net::target_condition(model, trig, net::point_tensor(trig)).unsqueeze(0);
   }
@@ -115,14 +115,8 @@ struct NetworkRetargeter::Impl {
   }
 
   // Collision detection on the detached pose and the active vertex subset (as FrameOptimizer).
-  struct Active {
-    energy::SkinRows rows;
-    energy::ContactPairs contacts;
-    energy::PenetrationPairs pen;
-    bool has_contacts = false, has_pen = false;
-  };
-  Active detect(const FrameInputs& in, const EnergyWeights& w, const Tensor& local,
-                const Tensor& hips) {
+  energy::ActiveSet detect(const FrameInputs& in, const EnergyWeights& w, const Tensor& local,
+                           const Tensor& hips) {
     torch::NoGradGuard ng;
     found.clear();
     if (w.beta > 0) {
@@ -133,63 +127,20 @@ struct NetworkRetargeter::Impl {
     } else {
       weights.clear();
     }
-    Active a;
-    std::vector<int64_t> subset;
-    auto slot = [&](uint32_t v) {
-      if (vertex_slot[v] < 0) {
-        vertex_slot[v] = int(subset.size());
-        subset.push_back(v);
-      }
-      return uint32_t(vertex_slot[v]);
-    };
-    std::vector<std::vector<std::pair<uint32_t, uint32_t>>> contacts(1);
-    if (w.lambda > 0)
-      for (auto [i, j] : in.contacts)
-        contacts[0].emplace_back(slot(i), slot(j));
-    a.pen.sigma = w.sigma;
-    a.pen.pairs.resize(1);
-    a.pen.weights.resize(1);
-    std::vector<uint32_t> used;
-    auto tslot = [&](uint32_t f) {
-      if (triangle_slot[f] < 0) {
-        triangle_slot[f] = int(a.pen.triangles.size());
-        used.push_back(f);
-        const auto& t = mesh.triangles[f];
-        a.pen.triangles.push_back({slot(t[0]), slot(t[1]), slot(t[2])});
-      }
-      return uint32_t(triangle_slot[f]);
-    };
-    for (size_t p = 0; p < found.size(); ++p) {
-      a.pen.pairs[0].push_back(tslot(found[p].first));
-      a.pen.pairs[0].push_back(tslot(found[p].second));
-      a.pen.weights[0].push_back(weights[p]);
-    }
-    for (int64_t v : subset)
-      vertex_slot[v] = -1;
-    for (uint32_t f : used)
-      triangle_slot[f] = -1;
-    a.has_contacts = !contacts[0].empty();
-    a.has_pen = !a.pen.pairs[0].empty();
-    if (!subset.empty()) {
-      Tensor idx = torch::from_blob(subset.data(), {int64_t(subset.size())}, torch::kInt64).clone();
-      a.rows = energy::skin_rows(rig, idx);
-    }
-    a.contacts = energy::ContactPairs::build(contacts, a.rows.size());
+    static const std::vector<std::pair<uint32_t, uint32_t>> no_contacts;
+    energy::ActiveSet a = active_builder.build(rig, w.lambda > 0 ? in.contacts : no_contacts, found,
+                                               weights, w.sigma);
     stats.colliding_pairs = int(found.size());
     stats.skinned_vertices = a.rows.size();
     return a;
   }
 
-  Tensor energy_of(const Active& a, const energy::FrameConstants& k, const EnergyWeights& w,
-                   bool any_foot, const Tensor& local, const Tensor& hips, const Tensor& o,
-                   const Tensor& pprev) {
+  Tensor energy_of(const energy::ActiveSet& a, const energy::FrameConstants& k,
+                   const EnergyWeights& w, bool any_foot, const Tensor& local, const Tensor& hips,
+                   const Tensor& o, const Tensor& pprev) {
     energy::CanonFk fk = energy::canon_fk(rig, local, hips);
     energy::Terms t;
-    if (a.has_contacts || a.has_pen) {
-      Tensor verts = energy::canon_skin(fk, a.rows);
-      if (a.has_contacts) t.j2j = energy::e_j2j(verts, a.contacts);
-      if (a.has_pen) t.penetration = energy::e_int(rig, verts, a.pen);
-    }
+    a.add_terms(rig, fk, t);
     if (any_foot && w.gamma > 0) t.foot = energy::e_foot(rig, fk.pos, pprev, k.foot_flags);
     if (w.rho > 0) t.weak_rotation = energy::e_weak_rotation(rig, local, k.reference_rot);
     t.weak_root = energy::e_weak_root(o, k.root_velocity);
@@ -230,7 +181,7 @@ struct NetworkRetargeter::Impl {
       groups.emplace_back(std::vector<Tensor>{d}, std::make_unique<torch::optim::AdamOptions>(
                                                       s.step * options.root_step_scale));
       torch::optim::Adam adam(std::move(groups), torch::optim::AdamOptions(s.step));
-      Active act;
+      energy::ActiveSet act;
       for (int n = 0; n < s.iterations; ++n) {
         Clock::time_point t0 = Clock::now();
         std::vector<Tensor> hidden = dec_state;

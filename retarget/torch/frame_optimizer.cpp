@@ -6,6 +6,7 @@
 #include "engine/core/error.h"
 #include "engine/geometry/collision.h"
 #include "retarget/penetration/cone_field.h"
+#include "retarget/torch/active_set.h"
 #include "retarget/torch/energy_torch.h"
 
 #include <algorithm>
@@ -81,11 +82,7 @@ struct FrameState {
   Tensor prev_pos;  // [1, 22, 3] previous frame's joint positions
   energy::FrameConstants k;
   bool any_foot = false;
-  // Active set (rebuilt at each detection).
-  energy::SkinRows rows;
-  energy::ContactPairs contacts;
-  energy::PenetrationPairs pen;
-  bool has_contacts = false, has_pen = false;
+  energy::ActiveSet active; // rebuilt at each detection
   int colliding = 0;
 };
 
@@ -101,8 +98,7 @@ struct FrameOptimizer::Impl {
   std::optional<CollisionDetector> detector;
   std::shared_ptr<const GeodesicTable> table;
   FrameSolveStats stats;
-  // Scratch: vertex -> subset slot, triangle -> compact slot (-1 = unused).
-  std::vector<int> vertex_slot, triangle_slot;
+  energy::ActiveSetBuilder active_builder;
   std::vector<TrianglePair> found, rest_pairs, kept;
   std::vector<Vec3> posed, rest_pose;
   std::vector<int> triangle_owner; // dominant canonical owner per triangle (-1: static)
@@ -136,8 +132,7 @@ struct FrameOptimizer::Impl {
                        group_filter());
       rest_pose = target.mesh.positions;
       find_rest_pairs();
-      vertex_slot.assign(vertex_count, -1);
-      triangle_slot.assign(triangles.size(), -1);
+      active_builder = energy::ActiveSetBuilder(vertex_count, triangles);
       if (table && table->vertex_count() != vertex_count)
         throw Error(target.source_path, "geodesic table built on another mesh");
       if (!table && needs_table(settings.weights))
@@ -228,53 +223,11 @@ struct FrameOptimizer::Impl {
     ++stats.detections;
     st.colliding = int(found.size());
     // Subset: contact vertices, then the colliding triangles' vertices.
-    std::vector<int64_t> subset;
-    auto slot = [&](uint32_t v) {
-      if (vertex_slot[v] < 0) {
-        vertex_slot[v] = int(subset.size());
-        subset.push_back(v);
-      }
-      return uint32_t(vertex_slot[v]);
-    };
-    std::vector<std::vector<std::pair<uint32_t, uint32_t>>> contacts(1);
-    if (w.lambda > 0)
-      for (auto [i, j] : in.contacts)
-        contacts[0].emplace_back(slot(i), slot(j));
-    st.pen = energy::PenetrationPairs();
-    st.pen.sigma = w.sigma;
-    st.pen.pairs.resize(1);
-    st.pen.weights.resize(1);
-    std::vector<uint32_t> used_triangles;
-    auto tslot = [&](uint32_t f) {
-      if (triangle_slot[f] < 0) {
-        triangle_slot[f] = int(st.pen.triangles.size());
-        used_triangles.push_back(f);
-        const auto& t = triangles[f];
-        st.pen.triangles.push_back({slot(t[0]), slot(t[1]), slot(t[2])});
-      }
-      return uint32_t(triangle_slot[f]);
-    };
-    for (size_t p = 0; p < found.size(); ++p) {
-      if (weights[p] <= 0) continue;
-      st.pen.pairs[0].push_back(tslot(found[p].first));
-      st.pen.pairs[0].push_back(tslot(found[p].second));
-      st.pen.weights[0].push_back(weights[p]);
-    }
-    for (int64_t v : subset)
-      vertex_slot[v] = -1;
-    for (uint32_t f : used_triangles)
-      triangle_slot[f] = -1;
-    st.has_contacts = !contacts[0].empty();
-    st.has_pen = !st.pen.pairs[0].empty();
-    if (subset.empty()) {
-      st.rows = energy::SkinRows();
-    } else {
-      Tensor idx = torch::from_blob(subset.data(), {int64_t(subset.size())}, torch::kInt64).clone();
-      st.rows = energy::skin_rows(rig, idx);
-    }
-    st.contacts = energy::ContactPairs::build(contacts, st.rows.size());
+    static const std::vector<std::pair<uint32_t, uint32_t>> no_contacts;
+    st.active = active_builder.build(rig, w.lambda > 0 ? in.contacts : no_contacts, found, weights,
+                                     w.sigma);
     stats.colliding_pairs = st.colliding;
-    stats.skinned_vertices = std::max(stats.skinned_vertices, st.rows.size());
+    stats.skinned_vertices = std::max(stats.skinned_vertices, st.active.rows.size());
     stats.detect_seconds += seconds_since(t0);
   }
 
@@ -282,11 +235,7 @@ struct FrameOptimizer::Impl {
     const EnergyWeights& w = settings.weights;
     energy::CanonFk fk = energy::canon_fk(rig, local, hips);
     energy::Terms t;
-    if (st.has_contacts || st.has_pen) {
-      Tensor verts = energy::canon_skin(fk, st.rows);
-      if (st.has_contacts) t.j2j = energy::e_j2j(verts, st.contacts);
-      if (st.has_pen) t.penetration = energy::e_int(rig, verts, st.pen);
-    }
+    st.active.add_terms(rig, fk, t);
     if (st.any_foot && w.gamma > 0)
       t.foot = energy::e_foot(rig, fk.pos, st.prev_pos, st.k.foot_flags);
     if (w.rho > 0) t.weak_rotation = energy::e_weak_rotation(rig, local, st.k.reference_rot);
