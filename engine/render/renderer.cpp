@@ -22,7 +22,7 @@ std::string_view embedded_shader(std::string_view name) {
 namespace {
 
 // Texture units.
-constexpr int kUnitPalette = 0, kUnitOverlay = 1, kUnitFlags = 2, kUnitAtlas = 3;
+constexpr int kUnitPalette = 0, kUnitOverlay = 1, kUnitAtlas = 3;
 
 struct MeshVertex {
   float position[3];
@@ -178,6 +178,7 @@ struct Renderer::Impl {
     GLuint posed_vao = 0; // the same triangles over skinned vertices (attributes set per draw)
     GLuint shadow_vao = 0, shadow_ebo = 0; // the coarse shadow triangles (shadow_proxy.h)
     GLenum cull = 0; // GL_BACK / GL_FRONT for closed, consistently wound meshes, 0 = none
+    std::vector<uint32_t> indices; // the triangles, for the penetration pass's index lists
     int vertices = 0, triangles = 0, shadow_triangles = 0, joints = 0, influences = 4;
     float height = 1.0f;
     bool alive = false;
@@ -185,13 +186,14 @@ struct Renderer::Impl {
 
   Gl gl;
   Font font;
-  Program skin, lit, shadow, ground, screen, line;
+  Program skin, lit, shadow, ground, screen, solid, line;
   std::vector<GpuMesh> meshes;
-  BufferTexture palette, overlay, flags;
+  BufferTexture palette, overlay;
   GLuint ground_vao = 0, ground_vbo = 0;
   GLuint screen_vao = 0, screen_vbo = 0, atlas = 0;
   GLuint line_vao = 0, line_vbo = 0;
-  GLuint posed_buffer = 0; // skinned vertices of every instance of the frame
+  GLuint pen_vao = 0, pen_ebo = 0; // the penetrating triangles of the frame (index lists)
+  GLuint posed_buffer = 0;         // skinned vertices of every instance of the frame
   size_t posed_capacity = 0;
   // Per-frame scratch, kept to avoid reallocations.
   std::vector<float> palette_rows;
@@ -213,17 +215,15 @@ struct Renderer::Impl {
     shadow = link(gl, "posed.vert", "shadow.frag");
     ground = link(gl, "ground.vert", "ground.frag");
     screen = link(gl, "screen.vert", "screen.frag");
+    solid = link(gl, "screen.vert", "solid.frag");
     line = link(gl, "line.vert", "line.frag");
     palette.create(gl, GL_RGBA32F);
     overlay.create(gl, GL_RGBA8);
-    flags.create(gl, GL_R8);
     gl.GetIntegerv(GL_MAX_TEXTURE_BUFFER_SIZE, &max_tbo_texels);
 
     gl.UseProgram(skin.id);
     gl.Uniform1i(skin.loc(gl, "u_palette"), kUnitPalette);
     gl.Uniform1i(skin.loc(gl, "u_overlay"), kUnitOverlay);
-    gl.UseProgram(lit.id);
-    gl.Uniform1i(lit.loc(gl, "u_tri_flags"), kUnitFlags);
     gl.GenBuffers(1, &posed_buffer);
     gl.UseProgram(screen.id);
     gl.Uniform1i(screen.loc(gl, "u_atlas"), kUnitAtlas);
@@ -250,6 +250,13 @@ struct Renderer::Impl {
     gl.EnableVertexAttribArray(2);
     gl.VertexAttribPointer(2, 4, GL_UNSIGNED_BYTE, GL_TRUE, sizeof(ScreenVertex),
                            reinterpret_cast<void*>(offsetof(ScreenVertex, color)));
+
+    gl.GenVertexArrays(1, &pen_vao);
+    gl.GenBuffers(1, &pen_ebo);
+    gl.BindVertexArray(pen_vao);
+    gl.BindBuffer(GL_ELEMENT_ARRAY_BUFFER, pen_ebo);
+    for (GLuint a = 0; a < 3; ++a)
+      gl.EnableVertexAttribArray(a);
 
     gl.GenVertexArrays(1, &line_vao);
     gl.GenBuffers(1, &line_vbo);
@@ -280,14 +287,13 @@ struct Renderer::Impl {
   void destroy() {
     for (auto& m : meshes)
       if (m.alive) free_mesh(m);
-    for (Program* p : {&skin, &lit, &shadow, &ground, &screen, &line})
+    for (Program* p : {&skin, &lit, &shadow, &ground, &screen, &solid, &line})
       if (p->id) gl.DeleteProgram(p->id);
     palette.destroy(gl);
     overlay.destroy(gl);
-    flags.destroy(gl);
-    for (GLuint* v : {&ground_vao, &screen_vao, &line_vao})
+    for (GLuint* v : {&ground_vao, &screen_vao, &line_vao, &pen_vao})
       if (*v) gl.DeleteVertexArrays(1, v);
-    for (GLuint* b : {&ground_vbo, &screen_vbo, &line_vbo, &posed_buffer})
+    for (GLuint* b : {&ground_vbo, &screen_vbo, &line_vbo, &pen_ebo, &posed_buffer})
       if (*b) gl.DeleteBuffers(1, b);
     if (atlas) gl.DeleteTextures(1, &atlas);
   }
@@ -352,6 +358,9 @@ struct Renderer::Impl {
     m.influences = eight ? 8 : 4;
     m.height = std::max(ymax - ymin, 1e-3f);
     m.cull = cull_mode(mesh);
+    m.indices.reserve(mesh.triangles.size() * 3);
+    for (const auto& t : mesh.triangles)
+      m.indices.insert(m.indices.end(), t.begin(), t.end());
     m.alive = true;
     gl.GenVertexArrays(1, &m.vao);
     gl.GenBuffers(1, &m.vbo);
@@ -413,10 +422,13 @@ struct Renderer::Impl {
     screen_verts.insert(screen_verts.end(), {a, b, c, a, c, d});
   }
 
-  void draw_screen(int fb_w, int fb_h) {
+  // The pushed quads, textured by the font atlas (p = screen) or plain colours (p = solid), at
+  // clip-space depth z.
+  void draw_screen(int fb_w, int fb_h, Program& p, float z = 0.0f) {
     if (screen_verts.empty()) return;
-    gl.UseProgram(screen.id);
-    gl.Uniform2f(screen.loc(gl, "u_fb_size"), float(fb_w), float(fb_h));
+    gl.UseProgram(p.id);
+    gl.Uniform2f(p.loc(gl, "u_fb_size"), float(fb_w), float(fb_h));
+    gl.Uniform1f(p.loc(gl, "u_z"), z);
     gl.ActiveTexture(GL_TEXTURE0 + kUnitAtlas);
     gl.BindTexture(GL_TEXTURE_2D, atlas);
     gl.BindVertexArray(screen_vao);
@@ -448,14 +460,14 @@ struct Renderer::Impl {
       push_quad(q.p0.x, q.p0.y, q.p1.x, q.p1.y, q.uv0, q.uv1, l.color, l.color);
   }
 
-  void draw_ground(const View& v, const glm::mat4& vp) {
+  void draw_ground(const View& v, const glm::mat4& vp, int fb_h) {
     const Ground& g = v.ground;
     gl.UseProgram(ground.id);
     gl.UniformMatrix4fv(ground.loc(gl, "u_view_proj"), 1, GL_FALSE, glm::value_ptr(vp));
     gl.Uniform2f(ground.loc(gl, "u_center"), g.center_xz.x, g.center_xz.y);
     gl.Uniform1f(ground.loc(gl, "u_extent"), g.fade_radius * 1.05f);
     gl.Uniform1f(ground.loc(gl, "u_height"), g.height);
-    gl.Uniform1f(ground.loc(gl, "u_spacing"), std::max(g.grid_spacing, 1e-4f));
+    gl.Uniform1f(ground.loc(gl, "u_inv_spacing"), 1.0f / std::max(g.grid_spacing, 1e-4f));
     gl.Uniform1f(ground.loc(gl, "u_fade"), g.fade_radius);
     float blobs[4 * 4] = {0};
     for (int i = 0; i < 4; ++i)
@@ -465,7 +477,7 @@ struct Renderer::Impl {
       const auto& b = g.blobs[size_t(i)];
       blobs[i * 4 + 0] = b.center_xz.x;
       blobs[i * 4 + 1] = b.center_xz.y;
-      blobs[i * 4 + 2] = std::max(b.radius, 1e-4f);
+      blobs[i * 4 + 2] = 1.0f / std::max(b.radius, 1e-4f);
       blobs[i * 4 + 3] = b.strength;
     }
     gl.Uniform4fv(ground.loc(gl, "u_blobs"), 4, blobs);
@@ -473,26 +485,34 @@ struct Renderer::Impl {
     gl.Uniform3f(ground.loc(gl, "u_floor"), floor.x, floor.y, floor.z);
     gl.Uniform3f(ground.loc(gl, "u_minor"), floor.x * 0.9f, floor.y * 0.9f, floor.z * 0.9f);
     gl.Uniform3f(ground.loc(gl, "u_major"), floor.x * 0.76f, floor.y * 0.76f, floor.z * 0.77f);
+    const glm::vec3 top = rgb(v.background_top), bottom = rgb(v.background_bottom);
+    gl.Uniform3f(ground.loc(gl, "u_bg_top"), top.x, top.y, top.z);
+    gl.Uniform3f(ground.loc(gl, "u_bg_bottom"), bottom.x, bottom.y, bottom.z);
+    gl.Uniform2f(ground.loc(gl, "u_view_rows"), float(fb_h - (v.y + v.height)),
+                 1.0f / float(v.height));
     gl.BindVertexArray(ground_vao);
     gl.DrawArrays(GL_TRIANGLES, 0, 6);
   }
 
   // Where one instance's data sits in the frame's buffer textures.
   struct Slots {
-    int palette = 0, overlay = -1, flags = -1;
-    size_t posed = 0; // byte offset of the instance's skinned vertices in posed_buffer
+    int palette = 0, overlay = -1;
+    size_t posed = 0;     // byte offset of the instance's skinned vertices in posed_buffer
+    size_t pen_first = 0; // first index of the instance's penetrating triangles in pen_ebo
+    int pen_count = 0;    // their index count (3 per triangle)
   };
   std::vector<std::vector<Slots>> slots; // per view, per instance
   std::vector<Rgba> overlay_all;
-  std::vector<uint8_t> flags_all;
+  std::vector<uint32_t> pen_indices;
   GLint max_tbo_texels = 65536;
 
-  // Checks every instance and uploads the whole frame's joint palettes, overlay colours and
-  // triangle flags once (three buffer textures); draws then only set base offsets.
+  // Checks every instance and uploads the whole frame's joint palettes and overlay colours once
+  // (two buffer textures) and the index lists of its penetrating triangles (one element
+  // buffer); draws then only set base offsets.
   void upload_frame(const Scene& scene) {
     palette_rows.clear();
     overlay_all.clear();
-    flags_all.clear();
+    pen_indices.clear();
     size_t posed_bytes = 0;
     slots.assign(scene.views.size(), {});
     for (size_t vi = 0; vi < scene.views.size(); ++vi)
@@ -520,13 +540,15 @@ struct Renderer::Impl {
           sl.overlay = int(overlay_all.size());
           overlay_all.insert(overlay_all.end(), in.vertex_colors.begin(), in.vertex_colors.end());
         }
-        if (!in.triangle_flags.empty()) {
-          sl.flags = int(flags_all.size());
-          flags_all.insert(flags_all.end(), in.triangle_flags.begin(), in.triangle_flags.end());
-        }
+        sl.pen_first = pen_indices.size();
+        for (size_t t = 0; t < in.triangle_flags.size(); ++t)
+          if (in.triangle_flags[t])
+            pen_indices.insert(pen_indices.end(), m.indices.begin() + std::ptrdiff_t(3 * t),
+                               m.indices.begin() + std::ptrdiff_t(3 * t + 3));
+        sl.pen_count = int(pen_indices.size() - sl.pen_first);
         slots[vi].push_back(sl);
       }
-    const size_t most = std::max({palette_rows.size() / 4, overlay_all.size(), flags_all.size()});
+    const size_t most = std::max(palette_rows.size() / 4, overlay_all.size());
     if (most > size_t(max_tbo_texels))
       throw Error("renderer: the frame needs " + std::to_string(most) +
                   " buffer texels, this OpenGL allows " + std::to_string(max_tbo_texels) +
@@ -535,7 +557,12 @@ struct Renderer::Impl {
       palette.upload(gl, kUnitPalette, palette_rows.data(), palette_rows.size() * sizeof(float));
     if (!overlay_all.empty())
       overlay.upload(gl, kUnitOverlay, overlay_all.data(), overlay_all.size() * 4);
-    if (!flags_all.empty()) flags.upload(gl, kUnitFlags, flags_all.data(), flags_all.size());
+    if (!pen_indices.empty()) {
+      gl.BindVertexArray(pen_vao);
+      gl.BufferData(GL_ELEMENT_ARRAY_BUFFER, GLsizeiptr(pen_indices.size() * sizeof(uint32_t)),
+                    pen_indices.data(), GL_STREAM_DRAW);
+      gl.BindVertexArray(0);
+    }
     skin_instances(scene, posed_bytes);
   }
 
@@ -592,6 +619,7 @@ struct Renderer::Impl {
       dir("u_rim_dir", v.light.rim_dir);
       glm::vec3 pen = linear(kPenetrationColor);
       gl.Uniform3f(p.loc(gl, "u_penetration"), pen.x, pen.y, pen.z);
+      gl.Uniform1i(p.loc(gl, "u_penetrating"), 0);
     }
     gl.BindBuffer(GL_ARRAY_BUFFER, posed_buffer);
     for (size_t k = 0; k < v.instances.size(); ++k) {
@@ -600,7 +628,6 @@ struct Renderer::Impl {
       const GpuMesh& m = mesh(in.mesh);
       const Slots& sl = slots[view_index][k];
       if (!shadow_pass) {
-        gl.Uniform1i(p.loc(gl, "u_flags_base"), sl.flags);
         glm::vec3 body = linear(in.body);
         gl.Uniform3f(p.loc(gl, "u_body"), body.x, body.y, body.z);
         gl.Uniform1f(p.loc(gl, "u_ao_height"), 0.1f * m.height);
@@ -621,11 +648,29 @@ struct Renderer::Impl {
         gl.DrawElements(GL_TRIANGLES, m.shadow_triangles * 3, GL_UNSIGNED_INT, nullptr);
         continue;
       }
+      auto posed_attributes = [&] {
+        gl.VertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, stride, at(offsetof(PosedVertex, world)));
+        gl.VertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, stride, at(offsetof(PosedVertex, normal)));
+        gl.VertexAttribPointer(2, 4, GL_FLOAT, GL_FALSE, stride,
+                               at(offsetof(PosedVertex, overlay)));
+      };
       gl.BindVertexArray(m.posed_vao);
-      gl.VertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, stride, at(offsetof(PosedVertex, world)));
-      gl.VertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, stride, at(offsetof(PosedVertex, normal)));
-      gl.VertexAttribPointer(2, 4, GL_FLOAT, GL_FALSE, stride, at(offsetof(PosedVertex, overlay)));
+      posed_attributes();
       gl.DrawElements(GL_TRIANGLES, m.triangles * 3, GL_UNSIGNED_INT, nullptr);
+      if (sl.pen_count > 0) {
+        // The penetrating triangles again, painted red: the same vertices through the same
+        // vertex shader give the same depths, which GL_LEQUAL passes. (Reading a per-triangle
+        // flag with gl_PrimitiveID in the fragment shader instead makes llvmpipe assemble
+        // every triangle of the mesh on its own, without vertex reuse: ~5 ms per frame.)
+        gl.Uniform1i(p.loc(gl, "u_penetrating"), 1);
+        gl.DepthFunc(GL_LEQUAL);
+        gl.BindVertexArray(pen_vao);
+        posed_attributes();
+        gl.DrawElements(GL_TRIANGLES, sl.pen_count, GL_UNSIGNED_INT,
+                        reinterpret_cast<void*>(sl.pen_first * sizeof(uint32_t)));
+        gl.DepthFunc(GL_LESS);
+        gl.Uniform1i(p.loc(gl, "u_penetrating"), 0);
+      }
     }
     gl.Disable(GL_CULL_FACE);
     gl.CullFace(GL_BACK);
@@ -697,28 +742,31 @@ struct Renderer::Impl {
       gl.Viewport(v.x, gy, v.width, v.height);
       gl.Enable(GL_SCISSOR_TEST);
       gl.Scissor(v.x, gy, v.width, v.height);
-      gl.Clear(GL_DEPTH_BUFFER_BIT | GL_STENCIL_BUFFER_BIT);
+      // The frame's clear covers a view that no earlier view overlaps (a scissored clear costs
+      // a full-view pass on llvmpipe).
+      bool overlaps = false;
+      for (size_t k = 0; k < vi; ++k) {
+        const View& o = scene.views[k];
+        overlaps |= o.width > 0 && o.height > 0 && o.x < v.x + v.width && v.x < o.x + o.width &&
+                    o.y < v.y + v.height && v.y < o.y + o.height;
+      }
+      if (overlaps) gl.Clear(GL_DEPTH_BUFFER_BIT | GL_STENCIL_BUFFER_BIT);
       const glm::mat4 vp = v.view_projection();
-
-      // Background gradient (pixel quad over the view), no depth.
-      gl.Disable(GL_DEPTH_TEST);
-      gl.Disable(GL_BLEND);
       gl.Disable(GL_STENCIL_TEST);
-      gl.Viewport(0, 0, fb_w, fb_h);
-      glm::vec2 wu = kSolidUv;
-      push_quad(float(v.x), float(v.y), float(v.x + v.width), float(v.y + v.height), wu, wu,
-                v.background_top, v.background_bottom);
-      draw_screen(fb_w, fb_h);
-      gl.Viewport(v.x, gy, v.width, v.height);
-
-      // Ground (depth-writing, alpha fade into the background).
       gl.Enable(GL_DEPTH_TEST);
       gl.DepthFunc(GL_LESS);
-      gl.Enable(GL_BLEND);
-      if (v.ground.visible) draw_ground(v, vp);
+
+      // Front to back, so that llvmpipe's early depth test skips hidden pixels: the characters,
+      // then the floor (opaque: it fades into the background colour itself), the shadows on it,
+      // and last the background where nothing was drawn.
+      gl.Disable(GL_BLEND);
+      draw_instances(vi, v, vp, false);
+
+      if (v.ground.visible) draw_ground(v, vp, fb_h);
 
       // Planar shadows: each pixel darkened once (stencil), only on the floor (depth test).
       if (v.ground.visible && v.ground.planar_shadows) {
+        gl.Enable(GL_BLEND);
         gl.DepthMask(GL_FALSE);
         gl.DepthFunc(GL_LEQUAL);
         gl.Enable(GL_STENCIL_TEST);
@@ -731,11 +779,19 @@ struct Renderer::Impl {
         gl.Disable(GL_STENCIL_TEST);
         gl.DepthMask(GL_TRUE);
         gl.DepthFunc(GL_LESS);
+        gl.Disable(GL_BLEND);
       }
 
-      // Characters.
-      gl.Disable(GL_BLEND);
-      draw_instances(vi, v, vp, false);
+      // Background gradient (pixel quad over the view) just short of the far plane, depth
+      // tested against the cleared depth, not written.
+      gl.DepthMask(GL_FALSE);
+      gl.Viewport(0, 0, fb_w, fb_h);
+      const glm::vec2 wu = kSolidUv;
+      push_quad(float(v.x), float(v.y), float(v.x + v.width), float(v.y + v.height), wu, wu,
+                v.background_top, v.background_bottom);
+      draw_screen(fb_w, fb_h, solid, 0.99999f);
+      gl.DepthMask(GL_TRUE);
+      gl.Viewport(v.x, gy, v.width, v.height);
 
       // Lines, then labels.
       gl.Enable(GL_BLEND);
@@ -754,7 +810,7 @@ struct Renderer::Impl {
         push_text(l, float(v.x) + p.x, float(v.y) + p.y);
       }
       gl.Viewport(0, 0, fb_w, fb_h);
-      draw_screen(fb_w, fb_h);
+      draw_screen(fb_w, fb_h, screen);
     }
     gl.Disable(GL_SCISSOR_TEST);
     gl.Viewport(0, 0, fb_w, fb_h);
@@ -762,7 +818,7 @@ struct Renderer::Impl {
     gl.Enable(GL_BLEND);
     for (const Label& l : scene.labels)
       push_text(l, l.pixel.x, l.pixel.y);
-    draw_screen(fb_w, fb_h);
+    draw_screen(fb_w, fb_h, screen);
     gl.Disable(GL_BLEND);
     gl.BindVertexArray(0);
     gl.UseProgram(0);
