@@ -96,6 +96,8 @@ void bench_view(const bench::Options& o, bench::Report& r) {
   const double med = bench::median(idle);
   r.add("fps", med > 0 ? 1000.0 / med : 0, "frames/s", "playing, median frame time");
   r.add("frame_ms", med, "ms", "median frame time (events, UI, scene, ImGui, swap)");
+  r.add("frame_ms_p10", percentile(idle, 0.1), "ms",
+        "10th percentile frame time (less sensitive to other load on the machine)");
   r.add("frame_ms_p90", percentile(idle, 0.9), "ms", "90th percentile frame time");
   r.add("cpu_ms_per_frame", cpu, "ms", "process CPU time per frame, all threads");
 

@@ -23,6 +23,15 @@ void place(int x, int y, int w, int h) {
   ImGui::SetNextWindowSize(ImVec2(float(w), float(h)), ImGuiCond_Always);
 }
 
+// A docked panel without its background fill: the frame's clear already paints the panel
+// colour (render_scene clears with the style's WindowBg), and under llvmpipe these
+// blended, textured rectangles were most of the UI's drawing time.
+void begin_panel(const char* name, ImGuiWindowFlags flags) {
+  ImGui::PushStyleColor(ImGuiCol_WindowBg, ImVec4(0, 0, 0, 0));
+  ImGui::Begin(name, nullptr, flags);
+  ImGui::PopStyleColor();
+}
+
 // A double slider; log = logarithmic. Returns true when the value changed.
 bool slider(const char* label, double& v, double lo, double hi, bool log,
             const char* fmt = "%.3g") {
@@ -179,7 +188,7 @@ void output_section(ViewerState& s) {
 
 void left_panel(ViewerState& s) {
   place(0, 0, s.left_px, s.fb_height);
-  ImGui::Begin("Tactile", nullptr, kPanel);
+  begin_panel("Tactile", kPanel);
   files_section(s);
   method_section(s);
   overlay_section(s);
@@ -215,7 +224,7 @@ void plot(const char* label, const std::vector<double>& values, int frame, ImU32
 
 void right_panel(ViewerState& s) {
   place(s.fb_width - s.right_px, 0, s.right_px, s.fb_height - s.bottom_px);
-  ImGui::Begin("Metrics", nullptr, kPanel);
+  begin_panel("Metrics", kPanel);
   if (!s.scene) {
     ImGui::TextDisabled(s.session->busy() ? "loading..." : "nothing open");
     ImGui::End();
@@ -274,7 +283,7 @@ void right_panel(ViewerState& s) {
 
 void timeline(ViewerState& s) {
   place(s.left_px, s.fb_height - s.bottom_px, s.fb_width - s.left_px, s.bottom_px);
-  ImGui::Begin("Timeline", nullptr, kPanel | ImGuiWindowFlags_NoTitleBar);
+  begin_panel("Timeline", kPanel | ImGuiWindowFlags_NoTitleBar);
   Playback& p = s.playback;
   if (ImGui::Button("|<")) p.set_frame(0);
   ImGui::SameLine();

@@ -313,15 +313,30 @@ void layout_view(ViewerState& s) {
   s.view_h = std::max(1, h - s.bottom_px);
 }
 
+// The panels' colour (ImGui's WindowBg): the docked panels draw no background of their own
+// (panels.cpp begin_panel), the frame's clear paints it.
+render::Rgba panel_color() {
+  const ImVec4 c = ImGui::GetStyle().Colors[ImGuiCol_WindowBg];
+  auto byte = [](float v) { return uint8_t(std::clamp(v, 0.0f, 1.0f) * 255.0f + 0.5f); };
+  return {byte(c.x), byte(c.y), byte(c.z), 255};
+}
+
 void render_scene(ViewerState& s) {
   const render::Gl& gl = s.renderer->gl();
   if (!s.composer) {
+    const render::Rgba c = panel_color();
     gl.Viewport(0, 0, s.fb_width, s.fb_height);
-    gl.ClearColor(0.47f, 0.49f, 0.52f, 1.0f);
+    gl.ClearColor(c.r / 255.0f, c.g / 255.0f, c.b / 255.0f, 1.0f);
     gl.Clear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT | GL_STENCIL_BUFFER_BIT);
+    gl.Enable(GL_SCISSOR_TEST); // the empty view
+    gl.Scissor(s.view_x, s.fb_height - (s.view_y + s.view_h), s.view_w, s.view_h);
+    gl.ClearColor(0.47f, 0.49f, 0.52f, 1.0f);
+    gl.Clear(GL_COLOR_BUFFER_BIT);
+    gl.Disable(GL_SCISSOR_TEST);
     return;
   }
   render::Scene sc = s.composer->at_time(s.playback.time());
+  sc.clear = panel_color();
   if (!sc.views.empty()) {
     render::View& v = sc.views[0];
     v.x = s.view_x;
