@@ -41,14 +41,6 @@ struct LineVertex {
   Rgba color;
 };
 
-// One skinned vertex as the skinning pass writes it (transform feedback, interleaved).
-struct PosedVertex {
-  float world[3];
-  float normal[3];
-  float overlay[4];
-};
-static_assert(sizeof(PosedVertex) == 40);
-
 glm::vec3 rgb(const Rgba& c) {
   return glm::vec3(c.r, c.g, c.b) / 255.0f;
 }
@@ -94,18 +86,13 @@ GLuint compile(const Gl& gl, GLenum type, const char* name) {
   return s;
 }
 
-// tf_varyings: outputs captured interleaved by transform feedback (set before linking).
-Program link(const Gl& gl, const char* vert, const char* frag,
-             const std::vector<const char*>& tf_varyings = {}) {
+Program link(const Gl& gl, const char* vert, const char* frag) {
   GLuint vs = compile(gl, GL_VERTEX_SHADER, vert);
   GLuint fs = compile(gl, GL_FRAGMENT_SHADER, frag);
   Program p;
   p.id = gl.CreateProgram();
   gl.AttachShader(p.id, vs);
   gl.AttachShader(p.id, fs);
-  if (!tf_varyings.empty())
-    gl.TransformFeedbackVaryings(p.id, GLsizei(tf_varyings.size()), tf_varyings.data(),
-                                 GL_INTERLEAVED_ATTRIBS);
   gl.LinkProgram(p.id);
   gl.DeleteShader(vs);
   gl.DeleteShader(fs);
@@ -175,7 +162,6 @@ GLenum cull_mode(const Mesh& mesh) {
 struct Renderer::Impl {
   struct GpuMesh {
     GLuint vao = 0, vbo = 0, ebo = 0;
-    GLuint posed_vao = 0; // the same triangles over skinned vertices (attributes set per draw)
     GLuint shadow_vao = 0, shadow_ebo = 0; // the coarse shadow triangles (shadow_proxy.h)
     GLenum cull = 0; // GL_BACK / GL_FRONT for closed, consistently wound meshes, 0 = none
     std::vector<uint32_t> indices; // the triangles, for the penetration pass's index lists
@@ -186,15 +172,13 @@ struct Renderer::Impl {
 
   Gl gl;
   Font font;
-  Program skin, lit, shadow, ground, screen, solid, line;
+  Program lit, shadow, ground, screen, solid, line;
   std::vector<GpuMesh> meshes;
   BufferTexture palette, overlay;
   GLuint ground_vao = 0, ground_vbo = 0;
   GLuint screen_vao = 0, screen_vbo = 0, atlas = 0;
   GLuint line_vao = 0, line_vbo = 0;
   GLuint pen_vao = 0, pen_ebo = 0; // the penetrating triangles of the frame (index lists)
-  GLuint posed_buffer = 0;         // skinned vertices of every instance of the frame
-  size_t posed_capacity = 0;
   // Per-frame scratch, kept to avoid reallocations.
   std::vector<float> palette_rows;
   std::vector<ScreenVertex> screen_verts;
@@ -210,9 +194,8 @@ struct Renderer::Impl {
   }
 
   void init() {
-    skin = link(gl, "skin.vert", "skin.frag", {"tf_world", "tf_normal", "tf_overlay"});
-    lit = link(gl, "posed.vert", "skinned.frag");
-    shadow = link(gl, "posed.vert", "shadow.frag");
+    lit = link(gl, "skinned.vert", "skinned.frag");
+    shadow = link(gl, "skinned.vert", "shadow.frag");
     ground = link(gl, "ground.vert", "ground.frag");
     screen = link(gl, "screen.vert", "screen.frag");
     solid = link(gl, "screen.vert", "solid.frag");
@@ -221,10 +204,11 @@ struct Renderer::Impl {
     overlay.create(gl, GL_RGBA8);
     gl.GetIntegerv(GL_MAX_TEXTURE_BUFFER_SIZE, &max_tbo_texels);
 
-    gl.UseProgram(skin.id);
-    gl.Uniform1i(skin.loc(gl, "u_palette"), kUnitPalette);
-    gl.Uniform1i(skin.loc(gl, "u_overlay"), kUnitOverlay);
-    gl.GenBuffers(1, &posed_buffer);
+    for (Program* p : {&lit, &shadow}) {
+      gl.UseProgram(p->id);
+      gl.Uniform1i(p->loc(gl, "u_palette"), kUnitPalette);
+      gl.Uniform1i(p->loc(gl, "u_overlay"), kUnitOverlay);
+    }
     gl.UseProgram(screen.id);
     gl.Uniform1i(screen.loc(gl, "u_atlas"), kUnitAtlas);
     gl.UseProgram(0);
@@ -255,8 +239,6 @@ struct Renderer::Impl {
     gl.GenBuffers(1, &pen_ebo);
     gl.BindVertexArray(pen_vao);
     gl.BindBuffer(GL_ELEMENT_ARRAY_BUFFER, pen_ebo);
-    for (GLuint a = 0; a < 3; ++a)
-      gl.EnableVertexAttribArray(a);
 
     gl.GenVertexArrays(1, &line_vao);
     gl.GenBuffers(1, &line_vbo);
@@ -287,25 +269,45 @@ struct Renderer::Impl {
   void destroy() {
     for (auto& m : meshes)
       if (m.alive) free_mesh(m);
-    for (Program* p : {&skin, &lit, &shadow, &ground, &screen, &solid, &line})
+    for (Program* p : {&lit, &shadow, &ground, &screen, &solid, &line})
       if (p->id) gl.DeleteProgram(p->id);
     palette.destroy(gl);
     overlay.destroy(gl);
     for (GLuint* v : {&ground_vao, &screen_vao, &line_vao, &pen_vao})
       if (*v) gl.DeleteVertexArrays(1, v);
-    for (GLuint* b : {&ground_vbo, &screen_vbo, &line_vbo, &pen_ebo, &posed_buffer})
+    for (GLuint* b : {&ground_vbo, &screen_vbo, &line_vbo, &pen_ebo})
       if (*b) gl.DeleteBuffers(1, b);
     if (atlas) gl.DeleteTextures(1, &atlas);
   }
 
   void free_mesh(GpuMesh& m) {
     gl.DeleteVertexArrays(1, &m.vao);
-    gl.DeleteVertexArrays(1, &m.posed_vao);
     gl.DeleteVertexArrays(1, &m.shadow_vao);
     gl.DeleteBuffers(1, &m.vbo);
     gl.DeleteBuffers(1, &m.ebo);
     gl.DeleteBuffers(1, &m.shadow_ebo);
     m = GpuMesh{};
+  }
+
+  // The bound vertex array reads MeshVertex attributes 0-5 from vbo.
+  void mesh_attributes(GLuint vbo) {
+    gl.BindBuffer(GL_ARRAY_BUFFER, vbo);
+    const GLsizei stride = sizeof(MeshVertex);
+    auto off = [](size_t o) { return reinterpret_cast<void*>(o); };
+    gl.EnableVertexAttribArray(0);
+    gl.VertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, stride, off(offsetof(MeshVertex, position)));
+    gl.EnableVertexAttribArray(1);
+    gl.VertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, stride, off(offsetof(MeshVertex, normal)));
+    gl.EnableVertexAttribArray(2);
+    gl.VertexAttribIPointer(2, 4, GL_UNSIGNED_SHORT, stride, off(offsetof(MeshVertex, joints)));
+    gl.EnableVertexAttribArray(3);
+    gl.VertexAttribIPointer(3, 4, GL_UNSIGNED_SHORT, stride,
+                            off(offsetof(MeshVertex, joints) + 4 * sizeof(uint16_t)));
+    gl.EnableVertexAttribArray(4);
+    gl.VertexAttribPointer(4, 4, GL_FLOAT, GL_FALSE, stride, off(offsetof(MeshVertex, weights)));
+    gl.EnableVertexAttribArray(5);
+    gl.VertexAttribPointer(5, 4, GL_FLOAT, GL_FALSE, stride,
+                           off(offsetof(MeshVertex, weights) + 4 * sizeof(float)));
   }
 
   int upload(const Character& c) {
@@ -372,27 +374,7 @@ struct Renderer::Impl {
     gl.BindBuffer(GL_ELEMENT_ARRAY_BUFFER, m.ebo);
     gl.BufferData(GL_ELEMENT_ARRAY_BUFFER, GLsizeiptr(mesh.triangles.size() * 12),
                   mesh.triangles.data(), GL_STATIC_DRAW);
-    const GLsizei stride = sizeof(MeshVertex);
-    auto off = [](size_t o) { return reinterpret_cast<void*>(o); };
-    gl.EnableVertexAttribArray(0);
-    gl.VertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, stride, off(offsetof(MeshVertex, position)));
-    gl.EnableVertexAttribArray(1);
-    gl.VertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, stride, off(offsetof(MeshVertex, normal)));
-    gl.EnableVertexAttribArray(2);
-    gl.VertexAttribIPointer(2, 4, GL_UNSIGNED_SHORT, stride, off(offsetof(MeshVertex, joints)));
-    gl.EnableVertexAttribArray(3);
-    gl.VertexAttribIPointer(3, 4, GL_UNSIGNED_SHORT, stride,
-                            off(offsetof(MeshVertex, joints) + 4 * sizeof(uint16_t)));
-    gl.EnableVertexAttribArray(4);
-    gl.VertexAttribPointer(4, 4, GL_FLOAT, GL_FALSE, stride, off(offsetof(MeshVertex, weights)));
-    gl.EnableVertexAttribArray(5);
-    gl.VertexAttribPointer(5, 4, GL_FLOAT, GL_FALSE, stride,
-                           off(offsetof(MeshVertex, weights) + 4 * sizeof(float)));
-    gl.GenVertexArrays(1, &m.posed_vao);
-    gl.BindVertexArray(m.posed_vao);
-    gl.BindBuffer(GL_ELEMENT_ARRAY_BUFFER, m.ebo);
-    for (GLuint a = 0; a < 3; ++a)
-      gl.EnableVertexAttribArray(a);
+    mesh_attributes(m.vbo);
     const auto shadow_tris = shadow_proxy_triangles(mesh, c.skin);
     m.shadow_triangles = int(shadow_tris.size());
     gl.GenVertexArrays(1, &m.shadow_vao);
@@ -401,7 +383,7 @@ struct Renderer::Impl {
     gl.BindBuffer(GL_ELEMENT_ARRAY_BUFFER, m.shadow_ebo);
     gl.BufferData(GL_ELEMENT_ARRAY_BUFFER, GLsizeiptr(shadow_tris.size() * 12), shadow_tris.data(),
                   GL_STATIC_DRAW);
-    gl.EnableVertexAttribArray(0); // the shadow pass reads positions only
+    mesh_attributes(m.vbo);
     gl.BindVertexArray(0);
     gl.check("mesh upload");
     for (size_t i = 0; i < meshes.size(); ++i)
@@ -497,7 +479,6 @@ struct Renderer::Impl {
   // Where one instance's data sits in the frame's buffer textures.
   struct Slots {
     int palette = 0, overlay = -1;
-    size_t posed = 0;     // byte offset of the instance's skinned vertices in posed_buffer
     size_t pen_first = 0; // first index of the instance's penetrating triangles in pen_ebo
     int pen_count = 0;    // their index count (3 per triangle)
   };
@@ -513,7 +494,6 @@ struct Renderer::Impl {
     palette_rows.clear();
     overlay_all.clear();
     pen_indices.clear();
-    size_t posed_bytes = 0;
     slots.assign(scene.views.size(), {});
     for (size_t vi = 0; vi < scene.views.size(); ++vi)
       for (const Instance& in : scene.views[vi].instances) {
@@ -530,8 +510,6 @@ struct Renderer::Impl {
                       " triangles");
         Slots sl;
         sl.palette = int(palette_rows.size() / 4);
-        sl.posed = posed_bytes;
-        posed_bytes += size_t(m.vertices) * sizeof(PosedVertex);
         for (const Mat4& sk : in.skinning)
           for (int r = 0; r < 3; ++r)
             for (int c = 0; c < 4; ++c)
@@ -563,37 +541,6 @@ struct Renderer::Impl {
                     pen_indices.data(), GL_STREAM_DRAW);
       gl.BindVertexArray(0);
     }
-    skin_instances(scene, posed_bytes);
-  }
-
-  // The skinning pass: every instance's vertices skinned once into posed_buffer (transform
-  // feedback, nothing rasterised); the lit and shadow passes read them.
-  void skin_instances(const Scene& scene, size_t bytes) {
-    if (bytes == 0) return;
-    gl.BindBuffer(GL_TRANSFORM_FEEDBACK_BUFFER, posed_buffer);
-    if (bytes > posed_capacity) {
-      posed_capacity = bytes + bytes / 4;
-      gl.BufferData(GL_TRANSFORM_FEEDBACK_BUFFER, GLsizeiptr(posed_capacity), nullptr,
-                    GL_DYNAMIC_COPY);
-    }
-    gl.Enable(GL_RASTERIZER_DISCARD);
-    gl.UseProgram(skin.id);
-    for (size_t vi = 0; vi < scene.views.size(); ++vi)
-      for (size_t k = 0; k < scene.views[vi].instances.size(); ++k) {
-        const GpuMesh& m = mesh(scene.views[vi].instances[k].mesh);
-        const Slots& sl = slots[vi][k];
-        gl.Uniform1i(skin.loc(gl, "u_palette_base"), sl.palette);
-        gl.Uniform1i(skin.loc(gl, "u_overlay_base"), sl.overlay);
-        gl.Uniform1i(skin.loc(gl, "u_influences"), m.influences);
-        gl.BindBufferRange(GL_TRANSFORM_FEEDBACK_BUFFER, 0, posed_buffer, GLintptr(sl.posed),
-                           GLsizeiptr(size_t(m.vertices) * sizeof(PosedVertex)));
-        gl.BindVertexArray(m.vao);
-        gl.BeginTransformFeedback(GL_POINTS);
-        gl.DrawArrays(GL_POINTS, 0, m.vertices);
-        gl.EndTransformFeedback();
-      }
-    gl.BindVertexArray(0);
-    gl.Disable(GL_RASTERIZER_DISCARD);
   }
 
   // The lit pass, or the shadow pass (the coarse shadow triangles of shadow_proxy.h flattened,
@@ -621,12 +568,14 @@ struct Renderer::Impl {
       gl.Uniform3f(p.loc(gl, "u_penetration"), pen.x, pen.y, pen.z);
       gl.Uniform1i(p.loc(gl, "u_penetrating"), 0);
     }
-    gl.BindBuffer(GL_ARRAY_BUFFER, posed_buffer);
     for (size_t k = 0; k < v.instances.size(); ++k) {
       const Instance& in = v.instances[k];
       if (shadow_pass && !in.cast_shadow) continue;
       const GpuMesh& m = mesh(in.mesh);
       const Slots& sl = slots[view_index][k];
+      gl.Uniform1i(p.loc(gl, "u_palette_base"), sl.palette);
+      gl.Uniform1i(p.loc(gl, "u_overlay_base"), shadow_pass ? -1 : sl.overlay);
+      gl.Uniform1i(p.loc(gl, "u_influences"), m.influences);
       if (!shadow_pass) {
         glm::vec3 body = linear(in.body);
         gl.Uniform3f(p.loc(gl, "u_body"), body.x, body.y, body.z);
@@ -640,22 +589,12 @@ struct Renderer::Impl {
           gl.Disable(GL_CULL_FACE);
         }
       }
-      const GLsizei stride = sizeof(PosedVertex);
-      auto at = [&](size_t field) { return reinterpret_cast<void*>(sl.posed + field); };
       if (shadow_pass) {
         gl.BindVertexArray(m.shadow_vao);
-        gl.VertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, stride, at(offsetof(PosedVertex, world)));
         gl.DrawElements(GL_TRIANGLES, m.shadow_triangles * 3, GL_UNSIGNED_INT, nullptr);
         continue;
       }
-      auto posed_attributes = [&] {
-        gl.VertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, stride, at(offsetof(PosedVertex, world)));
-        gl.VertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, stride, at(offsetof(PosedVertex, normal)));
-        gl.VertexAttribPointer(2, 4, GL_FLOAT, GL_FALSE, stride,
-                               at(offsetof(PosedVertex, overlay)));
-      };
-      gl.BindVertexArray(m.posed_vao);
-      posed_attributes();
+      gl.BindVertexArray(m.vao);
       gl.DrawElements(GL_TRIANGLES, m.triangles * 3, GL_UNSIGNED_INT, nullptr);
       if (sl.pen_count > 0) {
         // The penetrating triangles again, painted red: the same vertices through the same
@@ -665,7 +604,7 @@ struct Renderer::Impl {
         gl.Uniform1i(p.loc(gl, "u_penetrating"), 1);
         gl.DepthFunc(GL_LEQUAL);
         gl.BindVertexArray(pen_vao);
-        posed_attributes();
+        mesh_attributes(m.vbo);
         gl.DrawElements(GL_TRIANGLES, sl.pen_count, GL_UNSIGNED_INT,
                         reinterpret_cast<void*>(sl.pen_first * sizeof(uint32_t)));
         gl.DepthFunc(GL_LESS);

@@ -8,15 +8,14 @@
 //   Scene s = ...;                          // compose.h, or built by hand (scene.h)
 //   r.render(s, fb_width, fb_height);
 //
-// Skinning runs on the GPU (shaders/skin.vert), once per vertex and frame into a buffer
-// (transform feedback) that the lit and the shadow passes read: per frame only the joint
-// matrices (and the overlay colours and the penetrating triangles' indices, when any) are
-// uploaded. Per frame and view, front to back (llvmpipe's early depth test then skips hidden
-// pixels): lit characters (penetrating triangles drawn again in red), the opaque ground grid with
-// contact blobs fading into the background colour, planar shadows (stencilled so overlaps do not
-// darken twice; drawn with a coarse proxy of each mesh over the same skinned vertices,
-// shadow_proxy.h), the background gradient where nothing was drawn, lines (contacts,
-// skeleton), labels.
+// Skinning runs on the GPU, in the vertex shader of the lit and the shadow passes
+// (shaders/skinned.vert): per frame only the joint matrices (and the overlay colours and the
+// penetrating triangles' indices, when any) are uploaded. Per frame and view, front to back
+// (llvmpipe's early depth test then skips hidden pixels): lit characters (penetrating triangles
+// drawn again in red), the opaque ground grid with contact blobs fading into the background colour,
+// planar shadows (stencilled so overlaps do not darken twice; drawn with a coarse proxy of each
+// mesh over the same vertices, shadow_proxy.h), the background gradient where nothing was drawn,
+// lines (contacts, skeleton), labels.
 #pragma once
 
 #include "engine/core/model.h"

@@ -320,8 +320,8 @@ TEST_CASE("fonts: built-in always works, TrueType when present, bad file refused
 
 TEST_CASE("every shader is embedded", "[render]") {
   for (const char* name :
-       {"skin.vert", "skin.frag", "posed.vert", "skinned.frag", "shadow.frag", "ground.vert",
-        "ground.frag", "screen.vert", "screen.frag", "line.vert", "line.frag"}) {
+       {"skinned.vert", "skinned.frag", "shadow.frag", "ground.vert", "ground.frag", "screen.vert",
+        "screen.frag", "solid.frag", "line.vert", "line.frag"}) {
     INFO(name);
     std::string_view s = embedded_shader(name);
     CHECK(s.find("#version 330 core") != std::string_view::npos);
