@@ -103,6 +103,19 @@ void bench_network(const Options& o, Report& r) {
     r.add("network_eso_skip_inactive_fps", fps_of(skip, s, eso_runs), "frames/s",
           "network+eso, N = 30, no steps on frames without contacts or penetrations");
   }
+  for (bool fused : {true, false}) {
+    // What the plain steps replaced: LibTorch autograd through the decoder, with the fused
+    // energy node or with the op-based energy (~50 ops).
+    EsoOptions eo;
+    eo.plain_steps = false;
+    eo.fused_energy = fused;
+    NetworkRetargeter ag(weights, rt.source_rig(), target, rt.target_rig(), nullptr, eo);
+    ag.run(rt.source_poses(), std::vector<FrameInputs>(in.begin(), in.begin() + 1), motion.fps, s);
+    r.add(fused ? "network_eso_autograd_fps" : "network_eso_autograd_op_energy_fps",
+          fps_of(ag, s, eso_runs), "frames/s",
+          std::string("network+eso, N = 30, LibTorch autograd steps, E_full ") +
+              (fused ? "as one fused node" : "from the op-based terms"));
+  }
   RetargetSettings no_int = s;
   no_int.weights.beta = 0;
   r.add("network_eso_no_int_fps", fps_of(*net, no_int, eso_runs), "frames/s",

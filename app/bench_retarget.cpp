@@ -53,24 +53,33 @@ void bench_retarget(const Options& o, Report& r) {
   else
     r.note("no bundled network weights (" + default_network_weights() +
            "): network methods skipped");
+  // optimize and network+eso also through LibTorch autograd of the op-based E_full (what the
+  // fused energy and ESO's plain steps replaced).
+  std::vector<std::pair<Method, bool>> rows;
   for (Method method : methods) {
+    rows.emplace_back(method, true);
+    if (method == Method::Optimize || method == Method::NetworkEso)
+      rows.emplace_back(method, false);
+  }
+  for (auto [method, fused] : rows) {
     RetargetSettings s;
     s.method = method;
     s.iterations = 30;
     const bool slow = method == Method::Optimize || method == Method::NetworkEso;
-    int runs = slow ? std::max(1, o.runs / 2) : o.runs;
+    int runs = slow ? std::max(1, (o.runs + 1) / 2) : o.runs;
     std::vector<double> fps;
+    ro.fused_energy = fused;
     for (int i = 0; i < runs; ++i) {
       RetargetResult res = rt->run(s, {}, ro);
       fps.push_back(res.frames_per_second);
     }
-    std::sort(fps.begin(), fps.end());
     std::string name = method_name(method);
     for (auto& ch : name)
       if (ch == '-' || ch == '+') ch = '_';
-    r.add(name + "_fps", fps[fps.size() / 2], "frames/s",
+    r.add(name + (fused ? "" : "_op_energy") + "_fps", median(fps), "frames/s",
           std::string(method_name(method)) + (slow ? " (30 iterations per frame)" : "") +
-              ", median of " + std::to_string(runs) + " runs");
+              (fused ? "" : ", autograd of the op-based E_full") + ", median of " +
+              std::to_string(runs) + " runs");
   }
 }
 

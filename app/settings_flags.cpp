@@ -16,6 +16,10 @@ void SettingsFlags::declare(ArgParser& p, bool with_method) {
       .option("--omega", "X", "weight of the end-effector term E_ee", &omega)
       .option("--rho", "X", "weight of the joint rotations in E_weak", &rho)
       .option("--sigma", "X", "cone distance field parameter of E_int", &sigma)
+      .option("--root-pull", "K",
+              "0..1: E_weak's root velocity target pulled back to the copy's root path "
+              "(0 = the paper's term)",
+              &root_pull)
       .option("--geodesic", "on|off", "geodesic weights of Eq. 5 in E_int", &geodesic)
       .option("--geodesic-strength", "S", "0..1: w = (1-S) + S w_geodesic", &geodesic_strength)
       .option("--iters", "N", "optimiser iterations per frame (optimize) / ESO steps", &iters)
@@ -39,6 +43,7 @@ RetargetSettings SettingsFlags::apply(RetargetSettings s) const {
   set(omega, s.weights.omega);
   set(rho, s.weights.rho);
   set(sigma, s.weights.sigma);
+  set(root_pull, s.weights.root_pull);
   set(geodesic_strength, s.weights.geodesic_strength);
   set(step, s.step);
   set(fps, s.fps);
@@ -88,6 +93,8 @@ void apply_setting(RetargetSettings& s, const std::string& kv) {
     number(f.rho);
   else if (key == "sigma")
     number(f.sigma);
+  else if (key == "root_pull")
+    number(f.root_pull);
   else if (key == "geodesic")
     f.geodesic = value;
   else if (key == "geodesic_strength")
@@ -102,7 +109,7 @@ void apply_setting(RetargetSettings& s, const std::string& kv) {
     f.iters = int(d);
   } else
     throw UsageError("unknown setting '" + key +
-                     "' (method, lambda, beta, gamma, omega, rho, sigma, geodesic, "
+                     "' (method, lambda, beta, gamma, omega, rho, sigma, root_pull, geodesic, "
                      "geodesic_strength, iters, step, fps)");
   s = f.apply(s);
 }
@@ -115,6 +122,7 @@ nlohmann::json settings_to_json(const RetargetSettings& s) {
           {"omega", s.weights.omega},
           {"rho", s.weights.rho},
           {"sigma", s.weights.sigma},
+          {"root_pull", s.weights.root_pull},
           {"geodesic", s.weights.geodesic},
           {"geodesic_strength", s.weights.geodesic_strength},
           {"iters", s.iterations},

@@ -100,6 +100,8 @@ void method_section(ViewerState& s) {
   help("end-effector velocity term E_ee");
   changed |= slider("rho", st.weights.rho, 0.0, 10000.0, true);
   help("joint rotations inside E_weak");
+  changed |= slider("root pull", st.weights.root_pull, 0.0, 1.0, false, "%.2f");
+  help("E_weak's root velocity target pulled back to the copy's root path (0 = the paper's)");
   changed |= slider("sigma", st.weights.sigma, 0.01, 5.0, true);
   help("cone distance field parameter of E_int");
   changed |= ImGui::Checkbox("geodesic weighting", &st.weights.geodesic);

@@ -46,6 +46,8 @@ void validate(const RetargetSettings& s) {
   check("rho", w.rho);
   check("sigma", w.sigma);
   check("geodesic strength", w.geodesic_strength);
+  check("root pull", w.root_pull);
+  if (w.root_pull > 1) throw Error("root pull must be within 0..1");
   check("step", s.step);
   check("fps", s.fps);
   if (!(w.sigma > 0)) throw Error("sigma must be positive");

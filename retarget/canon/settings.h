@@ -20,6 +20,12 @@ struct EnergyWeights {
   /// joint rotations inside E_weak (10 measured: with 1 the optimiser bent the spine and neck
   /// to help the hands, position error 3.6x higher against the motion authored on the target)
   double rho = 10.0;
+  /// kappa in [0, 1], the root term of E_weak: ||o_B - (o_A->B + kappa (h_copy(t) - h_B(t-1) -
+  /// o_A->B))||^2. 0 is the paper's term (the root follows the source's scaled velocity, and
+  /// every frame's correction stays: the online solve drifted 1-3 cm from the motion authored
+  /// on the target); kappa pulls the root back towards the copy's root path h_copy (1: the
+  /// velocity that lands on it). Used by optimize and ESO; training uses the paper's term.
+  double root_pull = 0.0;
   double sigma = 0.5;             ///< cone distance field parameter of E_int
   bool geodesic = true;           ///< geodesic weights of Eq. 5 in E_int
   double geodesic_strength = 1.0; ///< 0..1: w = (1 - s) + s * w_geodesic

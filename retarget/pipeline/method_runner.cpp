@@ -18,6 +18,8 @@ struct MethodRunner::Impl {
   std::vector<SourceFrame> source_frames_cache;
   std::unique_ptr<NetworkRetargeter> network;
   std::string network_path;
+  bool fused_energy = true;
+  bool network_fused = true; // fused_energy of the cached network
 
   const std::vector<SourceFrame>& frames(const MethodInputs& in) {
     if (source_frames_cache.size() != in.source_poses.size())
@@ -29,11 +31,18 @@ struct MethodRunner::Impl {
     if (!target.has_mesh()) throw Error(target.source_path, "optimize needs a target mesh");
     if (!geodesic && s.weights.geodesic && s.weights.geodesic_strength > 0)
       geodesic = std::make_shared<GeodesicTable>(target.mesh);
-    if (!optimizer)
-      optimizer = std::make_unique<FrameOptimizer>(target, target_rig, source_rig, s,
-                                                   FrameOptimizerOptions{}, geodesic);
-    else
+    FrameOptimizerOptions fo;
+    fo.fused_energy = fused_energy;
+    if (!optimizer) {
+      optimizer = std::make_unique<FrameOptimizer>(target, target_rig, source_rig, s, fo, geodesic);
+    } else {
       optimizer->set_settings(s);
+      if (optimizer->options().fused_energy != fused_energy) {
+        fo = optimizer->options();
+        fo.fused_energy = fused_energy;
+        optimizer->set_options(fo);
+      }
+    }
     return *optimizer;
   }
 
@@ -42,10 +51,15 @@ struct MethodRunner::Impl {
       throw Error(target.source_path, "the network methods need a target mesh");
     const std::string path =
         s.network_weights.empty() ? default_network_weights() : s.network_weights;
-    if (!network || network_path != path) {
+    if (!network || network_path != path || network_fused != fused_energy) {
       // geodesic may be null: the network then builds its own table on the first ESO frame.
-      network = std::make_unique<NetworkRetargeter>(path, source_rig, target, target_rig, geodesic);
+      EsoOptions eo;
+      eo.fused_energy = fused_energy;
+      eo.plain_steps = fused_energy;
+      network =
+          std::make_unique<NetworkRetargeter>(path, source_rig, target, target_rig, geodesic, eo);
       network_path = path;
+      network_fused = fused_energy;
     }
     return *network;
   }
@@ -67,6 +81,10 @@ MethodRunner::MethodRunner(const Character& source, const Character& target,
     : impl_(new Impl{source, target, source_rig, target_rig, nullptr, nullptr, {}, nullptr, {}}) {}
 
 MethodRunner::~MethodRunner() = default;
+
+void MethodRunner::set_fused_energy(bool on) {
+  impl_->fused_energy = on;
+}
 
 std::vector<CanonPose> MethodRunner::run(const RetargetSettings& settings, const MethodInputs& in,
                                          const ProgressFn& progress) {

@@ -33,6 +33,8 @@ public:
   /// The target poses of frames [0, in.frames). progress may cancel.
   std::vector<CanonPose> run(const RetargetSettings& settings, const MethodInputs& in,
                              const ProgressFn& progress);
+  /// RunOptions::fused_energy for the following runs (the cached optimiser / network follow).
+  void set_fused_energy(bool on);
   /// One frame (see Retargeter::solve_frame).
   CanonPose solve_frame(const RetargetSettings& settings, const MethodInputs& in, int frame,
                         const CanonPose* previous, const CanonPose& warm_start);

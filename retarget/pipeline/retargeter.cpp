@@ -99,6 +99,7 @@ RetargetResult Retargeter::run(const RetargetSettings& settings, const ProgressF
 
   auto t0 = std::chrono::steady_clock::now();
   MethodInputs in{I.source_poses, I.copy_poses, I.contacts, I.target_pairs, last};
+  I.runner->set_fused_energy(options.fused_energy);
   std::vector<CanonPose> poses = I.runner->run(settings, in, [&](double f, const std::string& s) {
     return !progress || progress(0.8 * f, s);
   });

@@ -54,6 +54,11 @@ struct RunOptions {
   /// Ground truth on the target's skeleton for the position error (MetricsCase::reference);
   /// borrowed, may be null (then the error is against `copy`).
   const Motion* reference = nullptr;
+  /// optimize and network+eso evaluate E_full(t) as one fused node (retarget/torch/
+  /// frame_energy.h) and ESO takes plain C++ steps (eso_kernel.h); false: LibTorch autograd
+  /// through the op-based terms (the same values to float precision; slower, for `bench
+  /// retarget`).
+  bool fused_energy = true;
 };
 
 class Retargeter {

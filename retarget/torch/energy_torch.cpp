@@ -242,6 +242,51 @@ inline void mul33_at(const float* a, const float* b, float* c) { // c = a^T b
       c[i * 3 + j] = a[i] * b[j] + a[3 + i] * b[3 + j] + a[6 + i] * b[6 + j];
 }
 
+} // namespace
+
+void fk_frame_forward(const float* offsets, const bool* present, const float* l, const float* hips,
+                      float* d, float* p) {
+  std::copy(l, l + 9, d);
+  std::copy(hips, hips + 3, p);
+  for (int k = 1; k < kCanonCount; ++k) {
+    const int q = kCanonParent[k];
+    const float* dq = d + q * 9;
+    if (present[k])
+      mul33(dq, l + k * 9, d + k * 9);
+    else
+      std::copy(dq, dq + 9, d + k * 9);
+    const float* o = offsets + k * 3;
+    for (int i = 0; i < 3; ++i)
+      p[k * 3 + i] = p[q * 3 + i] + dq[i * 3] * o[0] + dq[i * 3 + 1] * o[1] + dq[i * 3 + 2] * o[2];
+  }
+}
+
+void fk_frame_backward(const float* offsets, const bool* present, const float* l, const float* d,
+                       float* gd, float* gp, float* gl, float* gh) {
+  std::fill(gl, gl + kCanonCount * 9, 0.0f);
+  for (int k = kCanonCount - 1; k >= 1; --k) { // children before parents
+    const int q = kCanonParent[k];
+    const float* o = offsets + k * 3;
+    const float* g = gp + k * 3;
+    for (int i = 0; i < 3; ++i) {
+      gp[q * 3 + i] += g[i];
+      for (int j = 0; j < 3; ++j)
+        gd[q * 9 + i * 3 + j] += g[i] * o[j];
+    }
+    if (present[k]) {
+      add_mul33_bt(gd + k * 9, l + k * 9, gd + q * 9); // dL/dD_q += dL/dD_k L_k^T
+      mul33_at(d + q * 9, gd + k * 9, gl + k * 9);     // dL/dL_k = D_q^T dL/dD_k
+    } else {
+      for (int i = 0; i < 9; ++i)
+        gd[q * 9 + i] += gd[k * 9 + i];
+    }
+  }
+  std::copy(gd, gd + 9, gl);
+  std::copy(gp, gp + 3, gh);
+}
+
+namespace {
+
 // Canonical FK as one autograd node: the same recursion as canon_fk_ops (and canon_fk in
 // canon_rig.cpp), in plain loops over frames and joints, with the analytic reverse pass.
 // At batch 1 this replaces ~60 small ops and their backward nodes.
@@ -259,25 +304,9 @@ struct CanonFkFunction : public torch::autograd::Function<CanonFkFunction> {
     const bool* present = rig->present.data_ptr<bool>();
     float* D = rot.data_ptr<float>();
     float* P = pos.data_ptr<float>();
-    for (int64_t n = 0; n < N; ++n) {
-      const float* l = L + n * kCanonCount * 9;
-      float* d = D + n * kCanonCount * 9;
-      float* p = P + n * kCanonCount * 3;
-      std::copy(l, l + 9, d);
-      std::copy(H + n * 3, H + n * 3 + 3, p);
-      for (int k = 1; k < kCanonCount; ++k) {
-        const int q = kCanonParent[k];
-        const float* dq = d + q * 9;
-        if (present[k])
-          mul33(dq, l + k * 9, d + k * 9);
-        else
-          std::copy(dq, dq + 9, d + k * 9);
-        const float* o = O + k * 3;
-        for (int i = 0; i < 3; ++i)
-          p[k * 3 + i] =
-              p[q * 3 + i] + dq[i * 3] * o[0] + dq[i * 3 + 1] * o[1] + dq[i * 3 + 2] * o[2];
-      }
-    }
+    for (int64_t n = 0; n < N; ++n)
+      fk_frame_forward(O, present, L + n * kCanonCount * 9, H + n * 3, D + n * kCanonCount * 9,
+                       P + n * kCanonCount * 3);
     ctx->save_for_backward({local, rot});
     ctx->saved_data["offsets"] = rig->offsets;
     ctx->saved_data["present"] = rig->present;
@@ -306,32 +335,10 @@ struct CanonFkFunction : public torch::autograd::Function<CanonFkFunction> {
     float* gp = gP.data_ptr<float>();
     float* gl = gL.data_ptr<float>();
     float* gh = gH.data_ptr<float>();
-    for (int64_t n = 0; n < N; ++n) {
-      const float* l = L + n * kCanonCount * 9;
-      const float* d = D + n * kCanonCount * 9;
-      float* gdn = gd + n * kCanonCount * 9;
-      float* gpn = gp + n * kCanonCount * 3;
-      float* gln = gl + n * kCanonCount * 9;
-      for (int k = kCanonCount - 1; k >= 1; --k) { // children before parents
-        const int q = kCanonParent[k];
-        const float* o = O + k * 3;
-        const float* g = gpn + k * 3;
-        for (int i = 0; i < 3; ++i) {
-          gpn[q * 3 + i] += g[i];
-          for (int j = 0; j < 3; ++j)
-            gdn[q * 9 + i * 3 + j] += g[i] * o[j];
-        }
-        if (present[k]) {
-          add_mul33_bt(gdn + k * 9, l + k * 9, gdn + q * 9); // dL/dD_q += dL/dD_k L_k^T
-          mul33_at(d + q * 9, gdn + k * 9, gln + k * 9);     // dL/dL_k = D_q^T dL/dD_k
-        } else {
-          for (int i = 0; i < 9; ++i)
-            gdn[q * 9 + i] += gdn[k * 9 + i];
-        }
-      }
-      std::copy(gdn, gdn + 9, gln);
-      std::copy(gpn, gpn + 3, gh + n * 3);
-    }
+    for (int64_t n = 0; n < N; ++n)
+      fk_frame_backward(O, present, L + n * kCanonCount * 9, D + n * kCanonCount * 9,
+                        gd + n * kCanonCount * 9, gp + n * kCanonCount * 3,
+                        gl + n * kCanonCount * 9, gh + n * 3);
     return {gL, gH, Tensor()};
   }
 };
@@ -461,6 +468,11 @@ Tensor e_weak_root(const Tensor& root_velocity_b, const Tensor& root_velocity_a)
   return (root_velocity_b - root_velocity_a).pow(2).sum(-1);
 }
 
+Tensor weak_root_target(const FrameConstants& k, const Tensor& prev_hips, double pull) {
+  if (pull == 0) return k.root_velocity;
+  return k.root_velocity + (k.copy_hips - prev_hips - k.root_velocity) * pull;
+}
+
 Tensor e_ee(const TorchRig& rig, const Tensor& pos, const Tensor& prev_pos,
             const Tensor& source_ee) {
   static const Tensor idx = [] {
@@ -496,16 +508,20 @@ FrameConstants FrameConstants::build(const std::vector<const FrameInputs*>& inpu
   std::vector<CanonPose> ref;
   ref.reserve(N);
   c.root_velocity = torch::empty({N, 3}, f32());
+  c.copy_hips = torch::empty({N, 3}, f32());
   c.ee_velocity = torch::empty({N, 4, 3}, f32());
   c.foot_flags = torch::empty({N, 4}, f32());
   float* rv = c.root_velocity.data_ptr<float>();
+  float* ch = c.copy_hips.data_ptr<float>();
   float* ee = c.ee_velocity.data_ptr<float>();
   float* ff = c.foot_flags.data_ptr<float>();
   for (int64_t n = 0; n < N; ++n) {
     const FrameInputs& in = *inputs[n];
     ref.push_back(in.source.reference);
-    for (int j = 0; j < 3; ++j)
+    for (int j = 0; j < 3; ++j) {
       rv[n * 3 + j] = in.source.root_velocity[j];
+      ch[n * 3 + j] = in.source.reference.hips[j];
+    }
     for (int e = 0; e < 4; ++e)
       for (int j = 0; j < 3; ++j)
         ee[(n * 4 + e) * 3 + j] = in.source.ee_velocity[e][j];

@@ -85,6 +85,16 @@ CanonFk canon_fk(const TorchRig& rig, const Tensor& local, const Tensor& hips);
 /// tested against it. Slower at batch 1 (op overhead), comparable at large batches.
 CanonFk canon_fk_ops(const TorchRig& rig, const Tensor& local, const Tensor& hips);
 
+/// One frame of canonical FK on plain arrays (the loops of canon_fk): offsets [22 * 3],
+/// present [22], local l [22 * 9] row-major, hips [3] -> world rotations d [22 * 9], positions
+/// p [22 * 3].
+void fk_frame_forward(const float* offsets, const bool* present, const float* l, const float* hips,
+                      float* d, float* p);
+/// Its reverse pass: gd [22 * 9] and gp [22 * 3] (dE/dd, dE/dp; overwritten as scratch) ->
+/// gl [22 * 9] (dE/dl, overwritten) and gh [3] (dE/dhips, overwritten).
+void fk_frame_backward(const float* offsets, const bool* present, const float* l, const float* d,
+                       float* gd, float* gp, float* gl, float* gh);
+
 /// Rows of TorchRig::skin for a vertex subset.
 struct SkinRows {
   Tensor rows;  ///< [S, kSkinColumns]
@@ -154,9 +164,13 @@ Tensor e_full(const Terms& t, const EnergyWeights& w);
 struct FrameConstants {
   Tensor reference_rot; ///< [N, 22, 3, 3] theta_A
   Tensor root_velocity; ///< [N, 3] o_A->B
+  Tensor copy_hips;     ///< [N, 3] the copy pose's hips h_copy(t) (EnergyWeights::root_pull)
   Tensor ee_velocity;   ///< [N, 4, 3]
   Tensor foot_flags;    ///< [N, 4] 0/1
   static FrameConstants build(const std::vector<const FrameInputs*>& inputs);
 };
+/// The root velocity E_weak compares o_B with: o_A->B + pull (h_copy - prev_hips - o_A->B)
+/// (EnergyWeights::root_pull; pull 0 returns k.root_velocity). prev_hips [N, 3].
+Tensor weak_root_target(const FrameConstants& k, const Tensor& prev_hips, double pull);
 
 } // namespace tactile::energy

@@ -11,6 +11,8 @@
 #include "engine/geometry/geodesic.h"
 #include "retarget/canon/foot_ik.h"
 #include "retarget/torch/active_set.h"
+#include "retarget/torch/eso_kernel.h"
+#include "retarget/torch/frame_energy.h"
 #include "retarget/torch/network_collisions.h"
 #include "retarget/torch/network_model.h"
 
@@ -53,6 +55,7 @@ struct NetworkRetargeter::Impl {
   std::optional<net::EnergyCollisions> collisions;
   std::shared_ptr<const GeodesicTable> table;
   Tensor condition; // [1, C]
+  net::EsoKernel kernel;
   EsoFrameStats stats;
 
   // Online state.
@@ -91,6 +94,7 @@ struct NetworkRetargeter::Impl {
     active_builder = energy::ActiveSetBuilder(mesh.vertex_count(), mesh.triangles);
     torch::NoGradGuard ng;
     condition = net::target_condition(model, trig, net::point_tensor(trig)).unsqueeze(0);
+    kernel = net::EsoKernel(model);
   }
 
   void reset(float f) {
@@ -138,14 +142,109 @@ struct NetworkRetargeter::Impl {
   Tensor energy_of(const energy::ActiveSet& a, const energy::FrameConstants& k,
                    const EnergyWeights& w, bool any_foot, const Tensor& local, const Tensor& hips,
                    const Tensor& o, const Tensor& pprev) {
+    if (options.fused_energy) {
+      energy::FrameEnergyInputs fin;
+      fin.rig = &rig;
+      fin.active = &a;
+      fin.k = &k;
+      fin.weights = w;
+      fin.any_foot = any_foot;
+      fin.prev_hips = prev_hips;
+      fin.prev_pos = pprev;
+      return energy::fused_frame_energy(fin, local, o).sum();
+    }
     energy::CanonFk fk = energy::canon_fk(rig, local, hips);
     energy::Terms t;
     a.add_terms(rig, fk, t);
     if (any_foot && w.gamma > 0) t.foot = energy::e_foot(rig, fk.pos, pprev, k.foot_flags);
     if (w.rho > 0) t.weak_rotation = energy::e_weak_rotation(rig, local, k.reference_rot);
-    t.weak_root = energy::e_weak_root(o, k.root_velocity);
+    t.weak_root = energy::e_weak_root(o, energy::weak_root_target(k, prev_hips, w.root_pull));
     if (w.omega > 0) t.ee = energy::e_ee(rig, fk.pos, pprev, k.ee_velocity);
     return energy::e_full(t, w).sum();
+  }
+
+  // A collision detection at ESO step n (timed apart from the forward pass). Returns false when
+  // the frame takes no steps (EsoOptions::skip_inactive_frames: nothing active at step 0).
+  bool redetect(int n, const FrameInputs& in, const EnergyWeights& w, const Tensor& local,
+                const Tensor& hips, energy::ActiveSet& act, Clock::time_point t0) {
+    Clock::time_point td = Clock::now();
+    act = detect(in, w, local, hips);
+    const double dt = seconds_since(td);
+    stats.detect_seconds += dt;
+    stats.forward_seconds -= dt;
+    if (n == 0 && options.skip_inactive_frames && !act.has_contacts && !act.has_pen) {
+      stats.skipped = true;
+      stats.forward_seconds += seconds_since(t0);
+      return false;
+    }
+    return true;
+  }
+
+  // ESO's N steps with the plain C++ kernel (EsoOptions::plain_steps): z (in: h_enc [1, H_enc],
+  // out: the optimised code) and d (out: the root correction [1, 3]).
+  void plain_eso(const FrameInputs& in, const RetargetSettings& s, const energy::FrameConstants& k,
+                 Tensor& z_io, Tensor& d_out) {
+    const EnergyWeights& w = s.weights;
+    kernel.begin_frame(dec_state, previous, condition, k.reference_rot, k.root_velocity, unit);
+    const int Z = kernel.z_size();
+    Tensor zc = z_io.contiguous();
+    std::vector<float> z(zc.data_ptr<float>(), zc.data_ptr<float>() + Z), gz(Z);
+    std::vector<float> mz(Z, 0.0f), vz(Z, 0.0f);
+    float d[3] = {0, 0, 0}, gd[3], md[3] = {0, 0, 0}, vd[3] = {0, 0, 0};
+    float local[kCanonCount * 9], o[3], gl[kCanonCount * 9], go[3];
+    energy::ActiveSet act;
+    energy::FrameEnergyInputs fin;
+    fin.rig = &rig;
+    fin.active = &act;
+    fin.k = &k;
+    fin.weights = w;
+    fin.any_foot =
+        std::any_of(in.foot_contact.begin(), in.foot_contact.end(), [](bool b) { return b; });
+    fin.prev_hips = prev_hips.contiguous();
+    fin.prev_pos = prev_pos.contiguous();
+    const float* ph = fin.prev_hips.data_ptr<float>();
+    const int every = options.redetect_every > 0 ? options.redetect_every : s.iterations;
+    const float lr_z = float(s.step), lr_d = float(s.step * options.root_step_scale);
+    const bool adam = options.solver == EsoSolver::Adam;
+    constexpr float b1 = 0.9f, b2 = 0.999f, eps = 1e-8f;
+    auto adam_step = [&](float* p, const float* g, float* m, float* v, int count, float lr, int t) {
+      const float c1 = 1 - std::pow(b1, float(t)), c2 = 1 - std::pow(b2, float(t));
+      const float step = lr / c1, root_c2 = std::sqrt(c2);
+      for (int i = 0; i < count; ++i) {
+        m[i] = b1 * m[i] + (1 - b1) * g[i];
+        v[i] = b2 * v[i] + (1 - b2) * g[i] * g[i];
+        p[i] -= step * m[i] / (std::sqrt(v[i]) / root_c2 + eps);
+      }
+    };
+    for (int n = 0; n < s.iterations; ++n) {
+      Clock::time_point t0 = Clock::now();
+      kernel.forward(z.data(), d, local, o);
+      if (n % every == 0 &&
+          !redetect(n, in, w, torch::from_blob(local, {1, kCanonCount, 3, 3}, torch::kFloat32),
+                    torch::tensor({{ph[0] + o[0], ph[1] + o[1], ph[2] + o[2]}}), act, t0))
+        break;
+      const double e = energy::frame_energy(fin, local, o, gl, go);
+      if (n == 0) stats.energy_start = e;
+      stats.forward_seconds += seconds_since(t0);
+      t0 = Clock::now();
+      kernel.backward(gl, go, gz.data(), gd);
+      if (adam) {
+        adam_step(z.data(), gz.data(), mz.data(), vz.data(), Z, lr_z, n + 1);
+        adam_step(d, gd, md, vd, 3, lr_d, n + 1);
+      } else {
+        for (int i = 0; i < Z; ++i)
+          z[i] -= lr_z * gz[i];
+        for (int i = 0; i < 3; ++i)
+          d[i] -= lr_d * gd[i];
+      }
+      stats.backward_seconds += seconds_since(t0);
+      ++stats.steps;
+    }
+    kernel.forward(z.data(), d, local, o);
+    stats.energy_end = energy::frame_energy(fin, local, o, nullptr, nullptr);
+    if (stats.skipped) stats.energy_start = stats.energy_end;
+    z_io = torch::from_blob(z.data(), {1, Z}, torch::kFloat32).clone();
+    d_out = torch::from_blob(d, {1, 3}, torch::kFloat32).clone();
   }
 
   // Decodes frame t from h_enc (and the root correction d), optionally with ESO; updates the
@@ -168,7 +267,9 @@ struct NetworkRetargeter::Impl {
     Tensor z = h_enc.detach();
     Tensor d;
     stats = EsoFrameStats();
-    if (eso && s.iterations > 0) {
+    if (eso && s.iterations > 0 && options.plain_steps) {
+      plain_eso(in, s, k, z, d);
+    } else if (eso && s.iterations > 0) {
       const EnergyWeights& w = s.weights;
       const bool any_foot =
           std::any_of(in.foot_contact.begin(), in.foot_contact.end(), [](bool b) { return b; });
@@ -187,18 +288,7 @@ struct NetworkRetargeter::Impl {
         std::vector<Tensor> hidden = dec_state;
         net::FrameOut f = decode(z, d, hidden);
         Tensor hips = prev_hips + f.root_velocity;
-        if (n % every == 0) {
-          Clock::time_point td = Clock::now();
-          act = detect(in, w, f.local.detach(), hips.detach());
-          const double dt = seconds_since(td);
-          stats.detect_seconds += dt;
-          stats.forward_seconds -= dt;
-        }
-        if (n == 0 && options.skip_inactive_frames && !act.has_contacts && !act.has_pen) {
-          stats.skipped = true;
-          stats.forward_seconds += seconds_since(t0);
-          break;
-        }
+        if (n % every == 0 && !redetect(n, in, w, f.local.detach(), hips.detach(), act, t0)) break;
         Tensor e = energy_of(act, k, w, any_foot, f.local, hips, f.root_velocity, prev_pos);
         if (n == 0) stats.energy_start = e.item<double>();
         stats.forward_seconds += seconds_since(t0);

@@ -8,6 +8,7 @@
 #include "retarget/penetration/cone_field.h"
 #include "retarget/torch/active_set.h"
 #include "retarget/torch/energy_torch.h"
+#include "retarget/torch/frame_energy.h"
 
 #include <algorithm>
 #include <chrono>
@@ -239,9 +240,26 @@ struct FrameOptimizer::Impl {
     if (st.any_foot && w.gamma > 0)
       t.foot = energy::e_foot(rig, fk.pos, st.prev_pos, st.k.foot_flags);
     if (w.rho > 0) t.weak_rotation = energy::e_weak_rotation(rig, local, st.k.reference_rot);
-    t.weak_root = energy::e_weak_root(hips - st.prev_hips, st.k.root_velocity);
+    t.weak_root = energy::e_weak_root(hips - st.prev_hips,
+                                      energy::weak_root_target(st.k, st.prev_hips, w.root_pull));
     if (w.omega > 0) t.ee = energy::e_ee(rig, fk.pos, st.prev_pos, st.k.ee_velocity);
     return t;
+  }
+
+  // E_full(t) at local rotations [1, 22, 3, 3] and root velocity ob [1, 3] (a scalar): one fused
+  // autograd node (frame_energy.h) or, with fused_energy off, the op-based terms.
+  Tensor energy_at(const FrameState& st, const Tensor& local, const Tensor& ob) {
+    if (!options.fused_energy)
+      return energy::e_full(terms(st, local, st.prev_hips + ob), settings.weights).sum();
+    energy::FrameEnergyInputs fin;
+    fin.rig = &rig;
+    fin.active = &st.active;
+    fin.k = &st.k;
+    fin.weights = settings.weights;
+    fin.any_foot = st.any_foot;
+    fin.prev_hips = st.prev_hips;
+    fin.prev_pos = st.prev_pos;
+    return energy::fused_frame_energy(fin, local, ob).sum();
   }
 
   CanonPose solve(const FrameInputs& in, const CanonPose& warm) {
@@ -267,8 +285,7 @@ struct FrameOptimizer::Impl {
     // One energy + gradient evaluation (timed).
     auto evaluate_grad = [&]() {
       Clock::time_point t0 = Clock::now();
-      Tensor local = local_of(aa);
-      Tensor e = energy::e_full(terms(st, local, st.prev_hips + ob), settings.weights).sum();
+      Tensor e = energy_at(st, local_of(aa), ob);
       e.backward();
       ++stats.evaluations;
       if (fresh) consider(e.item<double>()), fresh = false;
@@ -345,18 +362,13 @@ struct FrameOptimizer::Impl {
     if (options.verify_final) {
       detect_now();
       Clock::time_point t0 = Clock::now();
-      consider(energy::e_full(terms(st, local_of(aa), st.prev_hips + ob), settings.weights)
-                   .sum()
-                   .item<double>());
+      consider(energy_at(st, local_of(aa), ob).item<double>());
       stats.energy_seconds += seconds_since(t0);
       aa.copy_(best_aa);
       ob.copy_(best_ob);
       stats.energy_end = best_e;
     } else {
-      stats.energy_end =
-          energy::e_full(terms(st, local_of(aa), st.prev_hips + ob), settings.weights)
-              .sum()
-              .item<double>();
+      stats.energy_end = energy_at(st, local_of(aa), ob).item<double>();
     }
     if (options.verify_final && best_e >= stats.energy_start) return warm; // no improvement
     Tensor local = local_of(aa);

@@ -58,6 +58,10 @@ struct FrameOptimizerOptions {
   /// leaves them as they are. 1 is the measured best at batch 1 (see ENERGY.md): the ops are
   /// too small to split and the idle workers spin. Collision detection uses both cores anyway.
   int threads = 1;
+  /// E_full(t) and its gradient as one autograd node in plain loops (frame_energy.h) instead
+  /// of ~50 small torch ops; the same values to float precision. Off: the op-based energy
+  /// (kept as the reference the fused one is tested against, and for `bench retarget`).
+  bool fused_energy = true;
 };
 
 /// What one solve did.

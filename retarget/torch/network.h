@@ -101,6 +101,14 @@ struct EsoOptions {
   /// pair (the first detection) take no ESO steps: the geometric terms are inactive there and
   /// the decode already minimises the rest (it was trained on the same energy).
   bool skip_inactive_frames = false;
+  /// E_full(t) and its gradient as one autograd node in plain loops (frame_energy.h) instead of
+  /// ~50 small torch ops per step; the same values to float precision. Off: the op-based energy.
+  bool fused_energy = true;
+  /// ESO's steps in plain C++ (retarget/torch/eso_kernel.h: decoder step, heads, 6D and their
+  /// hand-written reverse pass, the fused energy, Adam / gradient descent), the same values to
+  /// float precision; off: LibTorch autograd (decode, energy, torch::optim::Adam). Plain steps
+  /// always use the fused energy (fused_energy only chooses the energy of autograd steps).
+  bool plain_steps = true;
   /// Intra-op threads of LibTorch (process-wide; 0 leaves the global setting). 1 is the
   /// measured best: with 2, perf of `tactile eval` showed ~70 % of the samples in OpenMP
   /// spin-waits (the ops of one frame are too small to split; the idle worker spins).
