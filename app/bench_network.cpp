@@ -156,7 +156,7 @@ void bench_network(const Options& o, Report& r) {
         std::string("eso_") + name + "_energy_after", after / frames, "E_full",
         std::string("mean E_full(t) after 30 ESO steps, ") +
             (solver == EsoSolver::Adam ? "Adam (default)" : "plain gradient descent (Eq. 10-11)") +
-            ", alpha " + std::to_string(es.step));
+            ", alpha " + std::to_string(step_of(es)));
   }
   if (!temp.empty()) std::filesystem::remove(temp);
 }

@@ -23,7 +23,9 @@ void SettingsFlags::declare(ArgParser& p, bool with_method) {
       .option("--geodesic", "on|off", "geodesic weights of Eq. 5 in E_int", &geodesic)
       .option("--geodesic-strength", "S", "0..1: w = (1-S) + S w_geodesic", &geodesic_strength)
       .option("--iters", "N", "optimiser iterations per frame (optimize) / ESO steps", &iters)
-      .option("--step", "A", "optimiser step (Adam learning rate) / ESO alpha", &step)
+      .option("--step", "A",
+              "optimiser step (Adam learning rate) / ESO alpha (default 0.003 optimize, 0.01 ESO)",
+              &step)
       .option("--fps", "F", "output frame rate (default: the source's)", &fps)
       .option("--weights", "FILE", "trained network weights (default: bundled)", &weights);
 }
@@ -115,19 +117,13 @@ void apply_setting(RetargetSettings& s, const std::string& kv) {
 }
 
 nlohmann::json settings_to_json(const RetargetSettings& s) {
-  return {{"method", method_name(s.method)},
-          {"lambda", s.weights.lambda},
-          {"beta", s.weights.beta},
-          {"gamma", s.weights.gamma},
-          {"omega", s.weights.omega},
-          {"rho", s.weights.rho},
-          {"sigma", s.weights.sigma},
-          {"root_pull", s.weights.root_pull},
-          {"geodesic", s.weights.geodesic},
-          {"geodesic_strength", s.weights.geodesic_strength},
-          {"iters", s.iterations},
-          {"step", s.step},
-          {"fps", s.fps},
+  return {{"method", method_name(s.method)}, {"lambda", s.weights.lambda},
+          {"beta", s.weights.beta},          {"gamma", s.weights.gamma},
+          {"omega", s.weights.omega},        {"rho", s.weights.rho},
+          {"sigma", s.weights.sigma},        {"root_pull", s.weights.root_pull},
+          {"geodesic", s.weights.geodesic},  {"geodesic_strength", s.weights.geodesic_strength},
+          {"iters", s.iterations},           {"step", s.step},
+          {"step_used", step_of(s)},         {"fps", s.fps},
           {"weights", s.network_weights}};
 }
 

@@ -110,7 +110,14 @@ void method_section(ViewerState& s) {
   ImGui::TextDisabled(st.method == Method::NetworkEso ? "ESO" : "optimiser");
   changed |=
       ImGui::SliderInt("iterations", &st.iterations, 1, 300, "%d", ImGuiSliderFlags_Logarithmic);
-  changed |= slider("step", st.step, 1e-4, 1.0, true, "%.4g");
+  {
+    // 0 = the method's default (step_of): the slider shows the step the run uses.
+    double step = step_of(st);
+    if (slider("step", step, 1e-4, 1.0, true, "%.4g")) {
+      st.step = step;
+      changed = true;
+    }
+  }
   if (st.method == Method::Network || st.method == Method::NetworkEso ||
       st.method == Method::NetworkIk) {
     ImGui::InputText("weights", &st.network_weights);

@@ -55,7 +55,14 @@ void validate(const RetargetSettings& s) {
   bool iterative = s.method == Method::Optimize || s.method == Method::NetworkEso;
   if (iterative && s.iterations <= 0)
     throw Error("iterations must be at least 1 for " + std::string(method_name(s.method)));
-  if (iterative && !(s.step > 0)) throw Error("step must be positive");
+}
+
+double default_step(Method m) {
+  return m == Method::Optimize ? 0.003 : 0.01;
+}
+
+double step_of(const RetargetSettings& s) {
+  return s.step > 0 ? s.step : default_step(s.method);
 }
 
 } // namespace tactile

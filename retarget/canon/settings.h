@@ -25,7 +25,10 @@ struct EnergyWeights {
   /// every frame's correction stays: the online solve drifted 1-3 cm from the motion authored
   /// on the target); kappa pulls the root back towards the copy's root path h_copy (1: the
   /// velocity that lands on it). Used by optimize and ESO; training uses the paper's term.
-  double root_pull = 0.0;
+  /// 1 measured on the 18 generated cases: position error against the motion authored on the
+  /// target, optimize 9.86e-5 -> 9.23e-5, network+eso 1.64e-4 -> 1.38e-4, the other figures
+  /// within 3 %.
+  double root_pull = 1.0;
   double sigma = 0.5;             ///< cone distance field parameter of E_int
   bool geodesic = true;           ///< geodesic weights of Eq. 5 in E_int
   double geodesic_strength = 1.0; ///< 0..1: w = (1 - s) + s * w_geodesic
@@ -37,8 +40,9 @@ struct RetargetSettings {
   Method method = Method::Copy;
   EnergyWeights weights;
   int iterations = 30; ///< optimiser iterations per frame (optimize) or ESO steps (network+eso)
-  double step = 0.01;  ///< optimiser step (Adam learning rate) or ESO alpha
-  double fps = 0;      ///< output frame rate; 0 = the source's
+  /// optimiser step (Adam learning rate) or ESO alpha; 0 = the method's default (step_of())
+  double step = 0;
+  double fps = 0;              ///< output frame rate; 0 = the source's
   std::string network_weights; ///< path of trained weights; empty = the bundled default
 };
 
@@ -46,6 +50,12 @@ struct RetargetSettings {
 const char* method_name(Method m);
 /// Parses a method name; throws tactile::Error listing the known names.
 Method parse_method(const std::string& name);
+/// The default step of a method: optimize 0.003 (Adam moves every joint by about the step per
+/// iteration, gradient or not; 0.01 moved joints the contacts did not need: position error
+/// 1.66x copy-ik against 1.42x at 0.003 on the 18 generated cases), ESO alpha 0.01.
+double default_step(Method m);
+/// The step a run uses: settings.step, or default_step(method) when it is 0.
+double step_of(const RetargetSettings& s);
 /// Throws tactile::Error with a clear message on negative weights, zero iterations, NaN, etc.
 void validate(const RetargetSettings& s);
 

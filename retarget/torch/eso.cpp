@@ -204,7 +204,7 @@ struct NetworkRetargeter::Impl {
     fin.prev_pos = prev_pos.contiguous();
     const float* ph = fin.prev_hips.data_ptr<float>();
     const int every = options.redetect_every > 0 ? options.redetect_every : s.iterations;
-    const float lr_z = float(s.step), lr_d = float(s.step * options.root_step_scale);
+    const float lr_z = float(step_of(s)), lr_d = float(step_of(s) * options.root_step_scale);
     const bool adam = options.solver == EsoSolver::Adam;
     constexpr float b1 = 0.9f, b2 = 0.999f, eps = 1e-8f;
     auto adam_step = [&](float* p, const float* g, float* m, float* v, int count, float lr, int t) {
@@ -278,10 +278,10 @@ struct NetworkRetargeter::Impl {
       const int every = options.redetect_every > 0 ? options.redetect_every : s.iterations;
       std::vector<torch::optim::OptimizerParamGroup> groups;
       groups.emplace_back(std::vector<Tensor>{z},
-                          std::make_unique<torch::optim::AdamOptions>(s.step));
+                          std::make_unique<torch::optim::AdamOptions>(step_of(s)));
       groups.emplace_back(std::vector<Tensor>{d}, std::make_unique<torch::optim::AdamOptions>(
-                                                      s.step * options.root_step_scale));
-      torch::optim::Adam adam(std::move(groups), torch::optim::AdamOptions(s.step));
+                                                      step_of(s) * options.root_step_scale));
+      torch::optim::Adam adam(std::move(groups), torch::optim::AdamOptions(step_of(s)));
       energy::ActiveSet act;
       for (int n = 0; n < s.iterations; ++n) {
         Clock::time_point t0 = Clock::now();
@@ -297,8 +297,8 @@ struct NetworkRetargeter::Impl {
         e.backward();
         if (options.solver == EsoSolver::GradientDescent) {
           torch::NoGradGuard ng;
-          z.sub_(z.grad() * s.step);
-          d.sub_(d.grad() * (s.step * options.root_step_scale));
+          z.sub_(z.grad() * step_of(s));
+          d.sub_(d.grad() * (step_of(s) * options.root_step_scale));
         } else {
           adam.step();
         }

@@ -314,10 +314,11 @@ struct FrameOptimizer::Impl {
     if (options.solver == FrameSolver::Adam) {
       std::vector<torch::optim::OptimizerParamGroup> groups;
       groups.emplace_back(std::vector<Tensor>{aa},
-                          std::make_unique<torch::optim::AdamOptions>(settings.step));
-      groups.emplace_back(std::vector<Tensor>{ob}, std::make_unique<torch::optim::AdamOptions>(
-                                                       settings.step * options.root_step_scale));
-      torch::optim::Adam opt(std::move(groups), torch::optim::AdamOptions(settings.step));
+                          std::make_unique<torch::optim::AdamOptions>(step_of(settings)));
+      groups.emplace_back(
+          std::vector<Tensor>{ob},
+          std::make_unique<torch::optim::AdamOptions>(step_of(settings) * options.root_step_scale));
+      torch::optim::Adam opt(std::move(groups), torch::optim::AdamOptions(step_of(settings)));
       for (int it = 0; it < iters; ++it) {
         if (it > 0) {
           if (it % every == 0) detect_now();

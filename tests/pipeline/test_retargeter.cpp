@@ -142,8 +142,8 @@ TEST_CASE("optimize pulls hands out of a bulkier body that copy pushes them into
   RetargetResult ro = rt.run(opt);
   INFO("copy penetration " << rc.metrics.penetration << ", optimize " << ro.metrics.penetration);
   REQUIRE(rc.metrics.penetration > 0);
-  // At the default weights (rho = 10 holds the arms near the source pose) the hands come
-  // shallower: measured -27 % here (-51 % with beta = 10, -36 % with rho = 3).
+  // At the default settings (rho = 10 holds the arms near the source pose, step 0.003) the
+  // hands come shallower: measured -29 % here.
   CHECK(ro.metrics.penetration < 0.8 * rc.metrics.penetration);
   CHECK(ro.metrics.foot_accuracy >= 0.9);
   // The red overlay's pairs follow the result: per frame, and not the copy's.
@@ -152,10 +152,13 @@ TEST_CASE("optimize pulls hands out of a bulkier body that copy pushes them into
   for (size_t f = 0; f < ro.penetrating.size(); ++f)
     differs = differs || ro.penetrating[f].size() != rc.penetrating[f].size();
   CHECK(differs);
+  // A larger E_int weight with a larger step pulls them further (the default step 0.003 moves
+  // each joint at most ~0.1 rad per frame).
   RetargetSettings pulled = opt;
   pulled.weights.beta = 10;
+  pulled.step = 0.01;
   RetargetResult rb = rt.run(pulled);
-  INFO("optimize with beta 10: " << rb.metrics.penetration);
+  INFO("optimize with beta 10, step 0.01: " << rb.metrics.penetration);
   CHECK(rb.metrics.penetration < 0.6 * rc.metrics.penetration);
 }
 

@@ -159,7 +159,7 @@ TEST_CASE("frame optimizer refuses bad settings and inputs", "[torch]") {
     CHECK_THROWS_WITH(FrameOptimizer(f.c, f.rig, f.rig, bad, {}, f.table),
                       Catch::Contains("iterations"));
     bad = s;
-    bad.step = 0;
+    bad.step = -0.01;
     CHECK_THROWS_WITH(FrameOptimizer(f.c, f.rig, f.rig, bad, {}, f.table), Catch::Contains("step"));
     FrameOptimizerOptions o;
     o.redetect_every = -2;
