@@ -270,7 +270,7 @@ void right_panel(ViewerState& s) {
     row("contact err", [&](const TargetState& t) { return num(t.metrics.contact_error, "%.4f"); });
     row("foot acc", [&](const TargetState& t) { return num(t.metrics.foot_accuracy, "%.3f"); });
     row("position err",
-        [&](const TargetState& t) { return num(t.metrics.position_error, "%.4f"); });
+        [&](const TargetState& t) { return num(t.metrics.position_error, "%.3g"); });
     row("pen. rate", [&](const TargetState& t) { return num(t.metrics.penetration_rate, "%.4f"); });
     row("seconds", [&](const TargetState& t) { return num(t.seconds, "%.1f"); });
     ImGui::EndTable();

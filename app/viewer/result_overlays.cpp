@@ -98,7 +98,7 @@ std::vector<std::string> metric_lines(const Metrics& m) {
   const std::string contact = std::isnan(m.contact_error) ? "n/a" : fmt("%.4f", m.contact_error);
   return {"pen " + fmt("%.4f", m.penetration) + "  contact err " + contact,
           "foot acc " + fmt("%.3f", m.foot_accuracy) + "  pos err " +
-              fmt("%.4f", m.position_error)};
+              fmt("%.3g", m.position_error)};
 }
 
 } // namespace tactile::viewer
