@@ -32,6 +32,10 @@ double seconds_since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
 }
 
+bool any_foot(const FrameInputs& in) {
+  return std::any_of(in.foot_contact.begin(), in.foot_contact.end(), [](bool b) { return b; });
+}
+
 bool needs_table(const EnergyWeights& w) {
   return w.beta > 0 && w.geodesic && w.geodesic_strength > 0;
 }
@@ -140,23 +144,14 @@ struct NetworkRetargeter::Impl {
   }
 
   Tensor energy_of(const energy::ActiveSet& a, const energy::FrameConstants& k,
-                   const EnergyWeights& w, bool any_foot, const Tensor& local, const Tensor& hips,
+                   const EnergyWeights& w, bool feet, const Tensor& local, const Tensor& hips,
                    const Tensor& o, const Tensor& pprev) {
-    if (options.fused_energy) {
-      energy::FrameEnergyInputs fin;
-      fin.rig = &rig;
-      fin.active = &a;
-      fin.k = &k;
-      fin.weights = w;
-      fin.any_foot = any_foot;
-      fin.prev_hips = prev_hips;
-      fin.prev_pos = pprev;
-      return energy::fused_frame_energy(fin, local, o).sum();
-    }
+    if (options.fused_energy)
+      return energy::fused_frame_energy({rig, &a, k, w, feet, prev_hips, pprev}, local, o).sum();
     energy::CanonFk fk = energy::canon_fk(rig, local, hips);
     energy::Terms t;
     a.add_terms(rig, fk, t);
-    if (any_foot && w.gamma > 0) t.foot = energy::e_foot(rig, fk.pos, pprev, k.foot_flags);
+    if (feet && w.gamma > 0) t.foot = energy::e_foot(rig, fk.pos, pprev, k.foot_flags);
     if (w.rho > 0) t.weak_rotation = energy::e_weak_rotation(rig, local, k.reference_rot);
     t.weak_root = energy::e_weak_root(o, energy::weak_root_target(k, prev_hips, w.root_pull));
     if (w.omega > 0) t.ee = energy::e_ee(rig, fk.pos, pprev, k.ee_velocity);
@@ -193,15 +188,8 @@ struct NetworkRetargeter::Impl {
     float d[3] = {0, 0, 0}, gd[3], md[3] = {0, 0, 0}, vd[3] = {0, 0, 0};
     float local[kCanonCount * 9], o[3], gl[kCanonCount * 9], go[3];
     energy::ActiveSet act;
-    energy::FrameEnergyInputs fin;
-    fin.rig = &rig;
-    fin.active = &act;
-    fin.k = &k;
-    fin.weights = w;
-    fin.any_foot =
-        std::any_of(in.foot_contact.begin(), in.foot_contact.end(), [](bool b) { return b; });
-    fin.prev_hips = prev_hips.contiguous();
-    fin.prev_pos = prev_pos.contiguous();
+    const energy::FrameEnergyInputs fin(rig, &act, k, w, any_foot(in), prev_hips.contiguous(),
+                                        prev_pos.contiguous());
     const float* ph = fin.prev_hips.data_ptr<float>();
     const int every = options.redetect_every > 0 ? options.redetect_every : s.iterations;
     const float lr_z = float(step_of(s)), lr_d = float(step_of(s) * options.root_step_scale);
@@ -271,8 +259,7 @@ struct NetworkRetargeter::Impl {
       plain_eso(in, s, k, z, d);
     } else if (eso && s.iterations > 0) {
       const EnergyWeights& w = s.weights;
-      const bool any_foot =
-          std::any_of(in.foot_contact.begin(), in.foot_contact.end(), [](bool b) { return b; });
+      const bool feet = any_foot(in);
       z = z.clone().requires_grad_(true);
       d = torch::zeros({1, 3}).requires_grad_(true);
       const int every = options.redetect_every > 0 ? options.redetect_every : s.iterations;
@@ -289,7 +276,7 @@ struct NetworkRetargeter::Impl {
         net::FrameOut f = decode(z, d, hidden);
         Tensor hips = prev_hips + f.root_velocity;
         if (n % every == 0 && !redetect(n, in, w, f.local.detach(), hips.detach(), act, t0)) break;
-        Tensor e = energy_of(act, k, w, any_foot, f.local, hips, f.root_velocity, prev_pos);
+        Tensor e = energy_of(act, k, w, feet, f.local, hips, f.root_velocity, prev_pos);
         if (n == 0) stats.energy_start = e.item<double>();
         stats.forward_seconds += seconds_since(t0);
         t0 = Clock::now();
@@ -312,7 +299,7 @@ struct NetworkRetargeter::Impl {
       net::FrameOut f = decode(z, d, hidden);
       Tensor hips = prev_hips + f.root_velocity;
       stats.energy_end =
-          energy_of(act, k, w, any_foot, f.local, hips, f.root_velocity, prev_pos).item<double>();
+          energy_of(act, k, w, feet, f.local, hips, f.root_velocity, prev_pos).item<double>();
       if (stats.skipped) stats.energy_start = stats.energy_end;
     }
     torch::NoGradGuard ng;

@@ -44,7 +44,11 @@ double frame_energy(const FrameEnergyInputs& in, const float* local, const float
     const int S = a->rows.size();
     const float* R = a->rows.rows.data_ptr<float>();
     const float* K = a->rows.konst.data_ptr<float>();
-    std::vector<float> x(size_t(S) * 3), gx(grad ? size_t(S) * 3 : 0, 0.0f);
+    // Scratch reused across calls (30 per frame in ESO and optimize): skinned vertices, their
+    // height-normalised copy for the cone field, and the gradients of both.
+    thread_local std::vector<float> x, gx, xn, gn;
+    x.assign(size_t(S) * 3, 0.0f);
+    gx.assign(grad ? size_t(S) * 3 : 0, 0.0f);
     for (int s = 0; s < S; ++s) {
       const float* r = R + size_t(s) * kSkinColumns;
       float xs[3] = {K[s * 3], K[s * 3 + 1], K[s * 3 + 2]};
@@ -79,10 +83,10 @@ double frame_energy(const FrameEnergyInputs& in, const float* local, const float
     }
     if (use_int) {
       const PenetrationPairs& pen = a->pen;
-      std::vector<float> xn(x.size());
+      xn.resize(x.size());
       for (size_t i = 0; i < x.size(); ++i)
         xn[i] = x[i] / h;
-      std::vector<float> gn(grad ? x.size() : 0, 0.0f);
+      gn.assign(grad ? x.size() : 0, 0.0f);
       ConeFieldInput cf;
       cf.positions = xn.data();
       cf.vertex_count = S;

@@ -17,6 +17,12 @@ namespace tactile::energy {
 /// The constants of one frame's energy (all borrowed; they must outlive the returned tensor's
 /// backward pass).
 struct FrameEnergyInputs {
+  FrameEnergyInputs() = default;
+  FrameEnergyInputs(const TorchRig& r, const ActiveSet* a, const FrameConstants& c,
+                    const EnergyWeights& w, bool feet, Tensor hips, Tensor pos)
+      : rig(&r), active(a), k(&c), weights(w), any_foot(feet), prev_hips(std::move(hips)),
+        prev_pos(std::move(pos)) {}
+
   const TorchRig* rig = nullptr;
   const ActiveSet* active = nullptr; ///< nullptr: no E_j2j / E_int
   const FrameConstants* k = nullptr; ///< N = 1

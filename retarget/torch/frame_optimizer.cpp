@@ -251,15 +251,10 @@ struct FrameOptimizer::Impl {
   Tensor energy_at(const FrameState& st, const Tensor& local, const Tensor& ob) {
     if (!options.fused_energy)
       return energy::e_full(terms(st, local, st.prev_hips + ob), settings.weights).sum();
-    energy::FrameEnergyInputs fin;
-    fin.rig = &rig;
-    fin.active = &st.active;
-    fin.k = &st.k;
-    fin.weights = settings.weights;
-    fin.any_foot = st.any_foot;
-    fin.prev_hips = st.prev_hips;
-    fin.prev_pos = st.prev_pos;
-    return energy::fused_frame_energy(fin, local, ob).sum();
+    return energy::fused_frame_energy(
+               {rig, &st.active, st.k, settings.weights, st.any_foot, st.prev_hips, st.prev_pos},
+               local, ob)
+        .sum();
   }
 
   CanonPose solve(const FrameInputs& in, const CanonPose& warm) {

@@ -174,6 +174,15 @@ inline CanonPose synthetic_penetrating_pose(const CanonRig& rig) {
   return p;
 }
 
+/// synthetic_penetrating_pose with the hips moved (1 cm, 2 cm up) and the right arm raised: a
+/// frame where every energy term is nonzero (gradient and fused-energy tests).
+inline CanonPose synthetic_gradient_pose(const CanonRig& rig) {
+  CanonPose p = synthetic_penetrating_pose(rig);
+  p.hips += Vec3(0.01f, 0.02f, 0);
+  p.local[ci(Canon::RightArm)] = Quat(Eigen::AngleAxisf(0.4f, Vec3::UnitZ()));
+  return p;
+}
+
 /// `frames` poses at the rest hips with both arms waving (up to 0.4 rad about Z) and the
 /// spine swaying; legs still.
 inline std::vector<CanonPose> synthetic_wave_poses(const CanonRig& rig, int frames) {

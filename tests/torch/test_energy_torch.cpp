@@ -229,11 +229,7 @@ TEST_CASE("autograd gradient of E_full through FK and skinning matches finite di
   en::TorchRig tr = en::TorchRig::build(rig);
   // A pose with the left forearm bent into the torso (penetration), a contact pair between the
   // hands, both feet flagged, and nonzero source velocities.
-  CanonPose warm;
-  warm.hips = rig.rest_pos[ci(Canon::Hips)] + Vec3(0.01f, 0.02f, 0);
-  warm.local[ci(Canon::LeftArm)] = Quat(Eigen::AngleAxisf(-0.6f, Vec3::UnitY()));
-  warm.local[ci(Canon::LeftForeArm)] = Quat(Eigen::AngleAxisf(3.38f, Vec3::UnitY()));
-  warm.local[ci(Canon::RightArm)] = Quat(Eigen::AngleAxisf(0.4f, Vec3::UnitZ()));
+  CanonPose warm = test::synthetic_gradient_pose(rig);
   CanonPose prev;
   prev.hips = rig.rest_pos[ci(Canon::Hips)];
   CanonPose ref;

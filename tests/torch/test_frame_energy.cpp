@@ -34,11 +34,7 @@ struct Scene {
     tr = en::TorchRig::build(rig);
     // Left forearm bent into the torso (penetration), a contact pair between the hands, both
     // feet flagged, nonzero source velocities.
-    CanonPose warm;
-    warm.hips = rig.rest_pos[ci(Canon::Hips)] + Vec3(0.01f, 0.02f, 0);
-    warm.local[ci(Canon::LeftArm)] = Quat(Eigen::AngleAxisf(-0.6f, Vec3::UnitY()));
-    warm.local[ci(Canon::LeftForeArm)] = Quat(Eigen::AngleAxisf(3.38f, Vec3::UnitY()));
-    warm.local[ci(Canon::RightArm)] = Quat(Eigen::AngleAxisf(0.4f, Vec3::UnitZ()));
+    CanonPose warm = test::synthetic_gradient_pose(rig);
     CanonPose prev;
     prev.hips = rig.rest_pos[ci(Canon::Hips)];
     FrameInputs in;
@@ -85,15 +81,7 @@ struct Scene {
   }
 
   en::FrameEnergyInputs fused_inputs(const EnergyWeights& w) const {
-    en::FrameEnergyInputs in;
-    in.rig = &tr;
-    in.active = &active;
-    in.k = &k;
-    in.weights = w;
-    in.any_foot = true;
-    in.prev_hips = prev_hips;
-    in.prev_pos = prev_pos;
-    return in;
+    return {tr, &active, k, w, true, prev_hips, prev_pos};
   }
 };
 
