@@ -31,6 +31,7 @@ int run(int argc, char** argv) {
   std::string out, checkpoint, csv, png, data;
   double minutes = NAN, lr = NAN;
   double lambda = NAN, beta = NAN, gamma = NAN, omega = NAN, rho = NAN, sigma = NAN;
+  double root_pull = NAN;
   double geodesic_strength = NAN;
   std::string geodesic;
   int steps = -1, batch = -1, threads = -1, seed = 1, targets = -1, sources = -1, vertices = -1;
@@ -75,6 +76,10 @@ int run(int argc, char** argv) {
       .option("--omega", "X", "weight of E_ee", &omega)
       .option("--rho", "X", "weight of the rotations in E_weak", &rho)
       .option("--sigma", "X", "cone distance field parameter of E_int", &sigma)
+      .option("--root-pull", "K",
+              "0..1: E_weak's root target pulled back to the copy's root path (0 = the paper's "
+              "term)",
+              &root_pull)
       .option("--geodesic", "on|off", "geodesic weights in E_int", &geodesic)
       .option("--geodesic-strength", "S", "0..1", &geodesic_strength)
       .flag("--quiet", "no progress output", &quiet);
@@ -105,6 +110,7 @@ int run(int argc, char** argv) {
   set(omega, o.weights.omega);
   set(rho, o.weights.rho);
   set(sigma, o.weights.sigma);
+  set(root_pull, o.weights.root_pull);
   set(geodesic_strength, o.weights.geodesic_strength);
   if (!geodesic.empty()) {
     if (geodesic != "on" && geodesic != "off")

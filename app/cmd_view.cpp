@@ -141,6 +141,8 @@ RetargetSettings settings_from_prefs(const nlohmann::json& stored) {
       if (v.is_string()) s.network_weights = v.get<std::string>();
       continue;
     }
+    // Derived values settings_to_json reports (step_used, root_step_used), not settings.
+    if (key.size() > 5 && key.compare(key.size() - 5, 5, "_used") == 0) continue;
     const std::string value = v.is_boolean()  ? (v.get<bool>() ? "on" : "off")
                               : v.is_string() ? v.get<std::string>()
                                               : v.dump();

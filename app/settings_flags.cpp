@@ -26,6 +26,9 @@ void SettingsFlags::declare(ArgParser& p, bool with_method) {
       .option("--step", "A",
               "optimiser step (Adam learning rate) / ESO alpha (default 0.003 optimize, 0.01 ESO)",
               &step)
+      .option("--root-step", "S",
+              "the root velocity's step as a fraction of --step (default 0.003 optimize, 0.1 ESO)",
+              &root_step)
       .option("--fps", "F", "output frame rate (default: the source's)", &fps)
       .option("--weights", "FILE", "trained network weights (default: bundled)", &weights);
 }
@@ -48,6 +51,7 @@ RetargetSettings SettingsFlags::apply(RetargetSettings s) const {
   set(root_pull, s.weights.root_pull);
   set(geodesic_strength, s.weights.geodesic_strength);
   set(step, s.step);
+  set(root_step, s.root_step);
   set(fps, s.fps);
   if (!geodesic.empty()) {
     if (geodesic == "on")
@@ -103,6 +107,8 @@ void apply_setting(RetargetSettings& s, const std::string& kv) {
     number(f.geodesic_strength);
   else if (key == "step")
     number(f.step);
+  else if (key == "root_step")
+    number(f.root_step);
   else if (key == "fps")
     number(f.fps);
   else if (key == "iters") {
@@ -112,18 +118,27 @@ void apply_setting(RetargetSettings& s, const std::string& kv) {
   } else
     throw UsageError("unknown setting '" + key +
                      "' (method, lambda, beta, gamma, omega, rho, sigma, root_pull, geodesic, "
-                     "geodesic_strength, iters, step, fps)");
+                     "geodesic_strength, iters, step, root_step, fps)");
   s = f.apply(s);
 }
 
 nlohmann::json settings_to_json(const RetargetSettings& s) {
-  return {{"method", method_name(s.method)}, {"lambda", s.weights.lambda},
-          {"beta", s.weights.beta},          {"gamma", s.weights.gamma},
-          {"omega", s.weights.omega},        {"rho", s.weights.rho},
-          {"sigma", s.weights.sigma},        {"root_pull", s.weights.root_pull},
-          {"geodesic", s.weights.geodesic},  {"geodesic_strength", s.weights.geodesic_strength},
-          {"iters", s.iterations},           {"step", s.step},
-          {"step_used", step_of(s)},         {"fps", s.fps},
+  return {{"method", method_name(s.method)},
+          {"lambda", s.weights.lambda},
+          {"beta", s.weights.beta},
+          {"gamma", s.weights.gamma},
+          {"omega", s.weights.omega},
+          {"rho", s.weights.rho},
+          {"sigma", s.weights.sigma},
+          {"root_pull", s.weights.root_pull},
+          {"geodesic", s.weights.geodesic},
+          {"geodesic_strength", s.weights.geodesic_strength},
+          {"iters", s.iterations},
+          {"step", s.step},
+          {"step_used", step_of(s)},
+          {"root_step", s.root_step},
+          {"root_step_used", root_step_of(s)},
+          {"fps", s.fps},
           {"weights", s.network_weights}};
 }
 

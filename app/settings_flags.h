@@ -16,7 +16,7 @@ namespace tactile::cli {
 struct SettingsFlags {
   std::string method;
   double lambda = NAN, beta = NAN, gamma = NAN, omega = NAN, rho = NAN, sigma = NAN;
-  double geodesic_strength = NAN, root_pull = NAN, step = NAN, fps = NAN;
+  double geodesic_strength = NAN, root_pull = NAN, step = NAN, root_step = NAN, fps = NAN;
   std::string geodesic;
   int iters = -1;
   std::string weights;
@@ -28,8 +28,8 @@ struct SettingsFlags {
 };
 
 /// A `key=value` setting (the viewer's --set): method, lambda, beta, gamma, omega, rho, sigma,
-/// root_pull, geodesic (on/off), geodesic_strength, iters, step, fps. Throws UsageError when
-/// unknown.
+/// root_pull, geodesic (on/off), geodesic_strength, iters, step, root_step, fps. Throws UsageError
+/// when unknown.
 void apply_setting(RetargetSettings& s, const std::string& key_value);
 
 nlohmann::json settings_to_json(const RetargetSettings& s);

@@ -117,6 +117,12 @@ void method_section(ViewerState& s) {
       st.step = step;
       changed = true;
     }
+    double root_step = root_step_of(st);
+    if (slider("root step", root_step, 1e-4, 1.0, true, "%.4g")) {
+      st.root_step = root_step;
+      changed = true;
+    }
+    help("the root velocity's step as a fraction of the step");
   }
   if (st.method == Method::Network || st.method == Method::NetworkEso ||
       st.method == Method::NetworkIk) {

@@ -49,6 +49,7 @@ void validate(const RetargetSettings& s) {
   check("root pull", w.root_pull);
   if (w.root_pull > 1) throw Error("root pull must be within 0..1");
   check("step", s.step);
+  check("root step", s.root_step);
   check("fps", s.fps);
   if (!(w.sigma > 0)) throw Error("sigma must be positive");
   if (w.geodesic_strength > 1) throw Error("geodesic strength must be within 0..1");
@@ -63,6 +64,14 @@ double default_step(Method m) {
 
 double step_of(const RetargetSettings& s) {
   return s.step > 0 ? s.step : default_step(s.method);
+}
+
+double default_root_step(Method m) {
+  return m == Method::Optimize ? 0.003 : 0.1;
+}
+
+double root_step_of(const RetargetSettings& s) {
+  return s.root_step > 0 ? s.root_step : default_root_step(s.method);
 }
 
 } // namespace tactile

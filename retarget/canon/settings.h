@@ -21,14 +21,12 @@ struct EnergyWeights {
   /// to help the hands, position error 3.6x higher against the motion authored on the target)
   double rho = 10.0;
   /// kappa in [0, 1], the root term of E_weak: ||o_B - (o_A->B + kappa (h_copy(t) - h_B(t-1) -
-  /// o_A->B))||^2. 0 is the paper's term (the root follows the source's scaled velocity, and
-  /// every frame's correction stays: the online solve drifted 1-3 cm from the motion authored
-  /// on the target); kappa pulls the root back towards the copy's root path h_copy (1: the
-  /// velocity that lands on it). Used by optimize and ESO; training uses the paper's term.
-  /// 1 measured on the 18 generated cases: position error against the motion authored on the
-  /// target, optimize 9.86e-5 -> 9.23e-5, network+eso 1.64e-4 -> 1.38e-4, the other figures
-  /// within 3 %.
-  double root_pull = 1.0;
+  /// o_A->B))||^2. 0 (default) is the paper's term: the root follows the source's scaled
+  /// velocity and every frame's correction stays. kappa > 0 is our extension: it pulls the root
+  /// back towards the copy's root path h_copy (1: the velocity that lands on it; with kappa 1
+  /// the term is ||h_B(t) - h_copy(t)||^2). The drift it removes is small once the root moves
+  /// slowly (RetargetSettings::root_step); measured in README "Root pull and root step".
+  double root_pull = 0.0;
   double sigma = 0.5;             ///< cone distance field parameter of E_int
   bool geodesic = true;           ///< geodesic weights of Eq. 5 in E_int
   double geodesic_strength = 1.0; ///< 0..1: w = (1 - s) + s * w_geodesic
@@ -42,6 +40,9 @@ struct RetargetSettings {
   int iterations = 30; ///< optimiser iterations per frame (optimize) or ESO steps (network+eso)
   /// optimiser step (Adam learning rate) or ESO alpha; 0 = the method's default (step_of())
   double step = 0;
+  /// The root velocity's step as a fraction of `step` (metres per frame against radians or the
+  /// code's unitless coordinates); 0 = the method's default (root_step_of()).
+  double root_step = 0;
   double fps = 0;              ///< output frame rate; 0 = the source's
   std::string network_weights; ///< path of trained weights; empty = the bundled default
 };
@@ -56,6 +57,17 @@ Method parse_method(const std::string& name);
 double default_step(Method m);
 /// The step a run uses: settings.step, or default_step(method) when it is 0.
 double step_of(const RetargetSettings& s);
+/// The default root-step fraction of a method: optimize 0.003, ESO 0.1. Adam moves the root by
+/// about step * fraction per iteration whatever its gradient, and E_j2j's pull on it is strong
+/// (lambda 1000) while the paper's root term only compares velocities, so a fast root shifted
+/// the whole body to reach contacts and kept the shift. Measured on the 18 generated cases with
+/// the paper's root term (penetration / contact error / position error as a multiple of
+/// copy-ik's): optimize 0.1: 0.185 / 0.0123 / 1.62x; 0.05: 0.180 / 0.0105 / 1.48x; 0.03: 0.203
+/// / 0.0110 / 1.36x; 0.01: 0.167 / 0.0111 / 1.43x; 0.003: 0.198 / 0.0107 / 1.23x. ESO: 0.01
+/// doubled network+eso's position error (ESO's root correction undoes the network's drift).
+double default_root_step(Method m);
+/// The root-step fraction a run uses: settings.root_step, or default_root_step(method).
+double root_step_of(const RetargetSettings& s);
 /// Throws tactile::Error with a clear message on negative weights, zero iterations, NaN, etc.
 void validate(const RetargetSettings& s);
 

@@ -43,8 +43,6 @@ bool needs_table(const EnergyWeights& w) {
 void check_options(const EsoOptions& o) {
   if (o.redetect_every < 0) throw Error("ESO redetect_every must not be negative");
   if (o.threads < 0) throw Error("ESO threads must not be negative");
-  if (!(o.root_step_scale > 0) || !std::isfinite(o.root_step_scale))
-    throw Error("ESO root_step_scale must be a positive number");
 }
 
 } // namespace
@@ -192,7 +190,7 @@ struct NetworkRetargeter::Impl {
                                         prev_pos.contiguous());
     const float* ph = fin.prev_hips.data_ptr<float>();
     const int every = options.redetect_every > 0 ? options.redetect_every : s.iterations;
-    const float lr_z = float(step_of(s)), lr_d = float(step_of(s) * options.root_step_scale);
+    const float lr_z = float(step_of(s)), lr_d = float(step_of(s) * root_step_of(s));
     const bool adam = options.solver == EsoSolver::Adam;
     constexpr float b1 = 0.9f, b2 = 0.999f, eps = 1e-8f;
     auto adam_step = [&](float* p, const float* g, float* m, float* v, int count, float lr, int t) {
@@ -267,7 +265,7 @@ struct NetworkRetargeter::Impl {
       groups.emplace_back(std::vector<Tensor>{z},
                           std::make_unique<torch::optim::AdamOptions>(step_of(s)));
       groups.emplace_back(std::vector<Tensor>{d}, std::make_unique<torch::optim::AdamOptions>(
-                                                      step_of(s) * options.root_step_scale));
+                                                      step_of(s) * root_step_of(s)));
       torch::optim::Adam adam(std::move(groups), torch::optim::AdamOptions(step_of(s)));
       energy::ActiveSet act;
       for (int n = 0; n < s.iterations; ++n) {
@@ -285,7 +283,7 @@ struct NetworkRetargeter::Impl {
         if (options.solver == EsoSolver::GradientDescent) {
           torch::NoGradGuard ng;
           z.sub_(z.grad() * step_of(s));
-          d.sub_(d.grad() * (step_of(s) * options.root_step_scale));
+          d.sub_(d.grad() * (step_of(s) * root_step_of(s)));
         } else {
           adam.step();
         }

@@ -46,8 +46,6 @@ bool finite(const SourceFrame& s) {
 
 void check_options(const FrameOptimizerOptions& o) {
   if (o.redetect_every < 0) throw Error("redetect_every must not be negative");
-  if (!(o.root_step_scale > 0) || !std::isfinite(o.root_step_scale))
-    throw Error("root_step_scale must be a positive number");
   if (!(o.gradient_tolerance >= 0) || !std::isfinite(o.gradient_tolerance))
     throw Error("gradient_tolerance must be a non-negative number");
   if (o.threads < 0) throw Error("threads must not be negative");
@@ -310,9 +308,8 @@ struct FrameOptimizer::Impl {
       std::vector<torch::optim::OptimizerParamGroup> groups;
       groups.emplace_back(std::vector<Tensor>{aa},
                           std::make_unique<torch::optim::AdamOptions>(step_of(settings)));
-      groups.emplace_back(
-          std::vector<Tensor>{ob},
-          std::make_unique<torch::optim::AdamOptions>(step_of(settings) * options.root_step_scale));
+      groups.emplace_back(std::vector<Tensor>{ob}, std::make_unique<torch::optim::AdamOptions>(
+                                                       step_of(settings) * root_step_of(settings)));
       torch::optim::Adam opt(std::move(groups), torch::optim::AdamOptions(step_of(settings)));
       for (int it = 0; it < iters; ++it) {
         if (it > 0) {

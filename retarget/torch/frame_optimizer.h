@@ -36,8 +36,6 @@ struct FrameOptimizerOptions {
   FrameSolver solver = FrameSolver::Adam;
   /// Collision pairs are re-detected every this many iterations (>= 1); 0 = once per frame.
   int redetect_every = 10;
-  /// The root velocity's Adam step is step * root_step_scale (metres per frame vs radians).
-  double root_step_scale = 0.1;
   /// Re-detect collisions on the last iterate and return the best of the warm start, the
   /// re-detection points and the last iterate by their true E_full (pairs detected at that
   /// pose), so a solve never returns a pose worse than its warm start. Costs one detection.

@@ -89,9 +89,6 @@ enum class EsoSolver { GradientDescent, Adam };
 /// Test-time tuning beyond RetargetSettings (iterations = N, step = alpha, weights).
 struct EsoOptions {
   EsoSolver solver = EsoSolver::Adam;
-  /// The root-velocity correction's step is alpha * root_step_scale (metres per frame vs the
-  /// code's unitless coordinates).
-  double root_step_scale = 0.1;
   /// Collision pairs are re-detected every this many ESO steps (>= 1); 0 = once per frame.
   int redetect_every = 10;
   /// Keep the ESO-updated h_enc(t) as the encoder's state for frame t+1 (the paper leaves it

@@ -100,10 +100,15 @@ TrainLogEntry entry_from_json(const nlohmann::json& j) {
 }
 
 nlohmann::json weights_json(const EnergyWeights& w) {
-  return {{"lambda", w.lambda},     {"beta", w.beta},
-          {"gamma", w.gamma},       {"omega", w.omega},
-          {"rho", w.rho},           {"sigma", w.sigma},
-          {"geodesic", w.geodesic}, {"geodesic_strength", w.geodesic_strength}};
+  return {{"lambda", w.lambda},
+          {"beta", w.beta},
+          {"gamma", w.gamma},
+          {"omega", w.omega},
+          {"rho", w.rho},
+          {"sigma", w.sigma},
+          {"geodesic", w.geodesic},
+          {"geodesic_strength", w.geodesic_strength},
+          {"root_pull", w.root_pull}};
 }
 
 nlohmann::json sizes_json(const NetworkArchitecture& a) {
@@ -203,7 +208,12 @@ public:
     }
     Tensor local = torch::stack(locals, 1).reshape({N, kCanonCount, 3, 3});
     Tensor vel = torch::stack(vels, 1);
-    Tensor hips = (hips0.unsqueeze(1) + vel.cumsum(1)).reshape({N, 3});
+    Tensor hips_bt = hips0.unsqueeze(1) + vel.cumsum(1);
+    // h_B(t-1) for E_weak's root target (EnergyWeights::root_pull); not detached: with kappa 1
+    // the term is ||h_B(t) - h_copy(t)||^2 over the window.
+    Tensor prev_hips =
+        torch::cat({hips0.unsqueeze(1), hips_bt.narrow(1, 0, T - 1)}, 1).reshape({N, 3});
+    Tensor hips = hips_bt.reshape({N, 3});
     vel = vel.reshape({N, 3});
     energy::CanonFk fk = energy::canon_fk(trig, local, hips);
     Tensor pos0 = energy::canon_fk(trig, ref.select(1, 0), hips0).pos;
@@ -245,7 +255,7 @@ public:
     }
     if (w.gamma > 0) terms.foot = energy::e_foot(trig, fk.pos, prev_pos, k.foot_flags);
     terms.weak_rotation = energy::e_weak_rotation(trig, local, k.reference_rot);
-    terms.weak_root = energy::e_weak_root(vel, k.root_velocity);
+    terms.weak_root = energy::e_weak_root(vel, energy::weak_root_target(k, prev_hips, w.root_pull));
     terms.ee = energy::e_ee(trig, fk.pos, prev_pos, k.ee_velocity);
     Tensor loss = energy::e_full(terms, w).mean();
     v.loss = loss.item<double>();

@@ -54,6 +54,8 @@ TEST_CASE("retarget writes the target motion and a report with the metric keys",
   const auto j = read_json(report);
   CHECK(j["settings"]["method"] == "copy-ik");
   CHECK(j["settings"]["beta"].get<double>() == Approx(2.5));
+  CHECK(j["settings"]["root_pull"].get<double>() == 0.0); // the paper's E_weak by default
+  CHECK(j["settings"]["root_step_used"].get<double>() == Approx(0.1)); // copy-ik: not optimize
   for (const char* k :
        {"penetration", "contact_error", "foot_accuracy", "position_error", "penetration_rate"})
     CHECK(j["metrics"].contains(k));
@@ -92,7 +94,8 @@ TEST_CASE("retarget refuses bad settings and outputs without leaving a file", "[
     std::string extra, says;
   };
   for (const Bad& b : {Bad{"--beta -1", "beta"}, Bad{"--iters 0", "iterations"},
-                       Bad{"--sigma nan", "sigma"}, Bad{"--geodesic maybe", "geodesic"}}) {
+                       Bad{"--sigma nan", "sigma"}, Bad{"--geodesic maybe", "geodesic"},
+                       Bad{"--root-step -0.1", "root step"}, Bad{"--root-pull 2", "root pull"}}) {
     std::string log;
     const int rc = run_command(tactile_cmd(retarget_args("optimize", out) + " " + b.extra), &log);
     INFO(b.extra << ": " << log);

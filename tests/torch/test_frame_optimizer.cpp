@@ -161,6 +161,10 @@ TEST_CASE("frame optimizer refuses bad settings and inputs", "[torch]") {
     bad = s;
     bad.step = -0.01;
     CHECK_THROWS_WITH(FrameOptimizer(f.c, f.rig, f.rig, bad, {}, f.table), Catch::Contains("step"));
+    bad = s;
+    bad.root_step = -0.5;
+    CHECK_THROWS_WITH(FrameOptimizer(f.c, f.rig, f.rig, bad, {}, f.table),
+                      Catch::Contains("root step must not be negative"));
     FrameOptimizerOptions o;
     o.redetect_every = -2;
     CHECK_THROWS_WITH(FrameOptimizer(f.c, f.rig, f.rig, s, o, f.table),

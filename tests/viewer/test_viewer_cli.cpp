@@ -257,6 +257,8 @@ TEST_CASE("tactile view refuses bad flags and keeps its settings between runs", 
   }
   rc = run_command(view_command(cfg, files + " --frames 1"), &out);
   REQUIRE(rc == 0);
+  // Every stored key is read back (the derived step_used / root_step_used are not settings).
+  CHECK(out.find("stored setting skipped") == std::string::npos);
   j = nlohmann::json::parse(std::ifstream(cfg));
   CHECK(j["settings"]["gamma"] == now["gamma"]);
   CHECK(j["settings"]["lambda"].get<double>() == 3.5);
