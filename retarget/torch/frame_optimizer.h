@@ -30,7 +30,7 @@ enum class FrameSolver { Adam, Lbfgs };
 
 /// Tuning of the per-frame optimiser beyond RetargetSettings (iterations, step, weights).
 struct FrameOptimizerOptions {
-  /// Adam (measured default, see the report in retarget/torch/ENERGY.md) or L-BFGS
+  /// Adam (measured default; the L-BFGS figures are in README "Root step and root pull") or L-BFGS
   /// (strong-Wolfe line search, lr 1; `iterations` then bounds the energy evaluations, up to
   /// the few extra ones a line search may take to finish its step; `step` is unused).
   FrameSolver solver = FrameSolver::Adam;
@@ -53,8 +53,9 @@ struct FrameOptimizerOptions {
   /// (the GDQuest mannequin: ~1500 such pairs in every pose) need the skip.
   int skip_adjacent_hops = 2;
   /// Intra-op threads of LibTorch and of OpenBLAS (process-wide; TOOLCHAIN.md pitfall 7); 0
-  /// leaves them as they are. 1 is the measured best at batch 1 (see ENERGY.md): the ops are
-  /// too small to split and the idle workers spin. Collision detection uses both cores anyway.
+  /// leaves them as they are. 1 is the default at batch 1: the ops are too small to split and idle
+  /// workers spin (perf showed the same for ESO and training, assets/network/README.md). Collision
+  /// detection uses both cores anyway.
   int threads = 1;
   /// E_full(t) and its gradient as one autograd node in plain loops (frame_energy.h) instead
   /// of ~50 small torch ops; the same values to float precision. Off: the op-based energy
@@ -128,8 +129,8 @@ private:
 /// At t = 0 use source.reference (the copy pose).
 CanonPose warm_start_from(const CanonPose& previous_solution, const SourceFrame& previous_source,
                           const SourceFrame& source);
-/// Variant that keeps the previous solution's rotations as they are (measured worse, kept for
-/// the comparison in retarget/torch/ENERGY.md).
+/// Variant that keeps the previous solution's rotations as they are, not moved along with the
+/// source (kept for comparison; the method uses warm_start_from).
 CanonPose warm_start_previous(const CanonPose& previous_solution, const SourceFrame& source);
 
 } // namespace tactile
