@@ -21,6 +21,7 @@ TEST_CASE("tiny training: the loss goes down", "[network][train][tiny]") {
   TrainOptions o = tiny_train_options();
   o.out = dir.file("tiny.bin");
   o.csv = dir.file("tiny.csv");
+  o.weights.root_pull = 1; // as the shipped weights (assets/network/README.md)
   TrainPool pool = tiny_train_pool(1);
   REQUIRE(pool.targets.size() == 2);
   REQUIRE(pool.sources.size() == 1);
@@ -43,6 +44,7 @@ TEST_CASE("tiny training: the loss goes down", "[network][train][tiny]") {
   NetworkInfo info = read_network_info(o.out);
   CHECK(info.architecture == o.architecture);
   CHECK(info.training_json.find("\"steps_done\":" + std::to_string(o.steps)) != std::string::npos);
+  CHECK(info.training_json.find("\"root_pull\":1.0") != std::string::npos);
   CHECK(read_file_text(o.csv).find("step,seconds,loss") == 0);
   CHECK_NOTHROW(read_network_info(o.out + ".ckpt"));
 
