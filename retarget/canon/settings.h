@@ -14,8 +14,10 @@ struct EnergyWeights {
   double lambda = 1000.0;
   double beta = 1.0; ///< interpenetration (E_int)
   /// foot contact (E_foot, in m^2 per frame like E_j2j: with 1 planted feet slid 2-3 cm over a
-  /// standing clip and the body drifted with them; 100 measured, README "Weights")
-  double gamma = 100.0;
+  /// standing clip and the body drifted with them; 300 measured, README "Weights": with the slow
+  /// root of optimize, 100 let a crouch onto shorter legs lift the feet, KayKit PickUp -> Monk
+  /// foot accuracy 0.74, 300: 1.0)
+  double gamma = 300.0;
   double omega = 1.0; ///< end-effector velocities (E_ee)
   /// joint rotations inside E_weak (10 measured: with 1 the optimiser bent the spine and neck
   /// to help the hands, position error 3.6x higher against the motion authored on the target)
@@ -53,7 +55,8 @@ const char* method_name(Method m);
 Method parse_method(const std::string& name);
 /// The default step of a method: optimize 0.003 (Adam moves every joint by about the step per
 /// iteration, gradient or not; 0.01 moved joints the contacts did not need: position error
-/// 1.66x copy-ik against 1.42x at 0.003 on the 18 generated cases), ESO alpha 0.01.
+/// 1.66x copy-ik against 1.42x at 0.003 on the 18 generated cases, root pull 1 and root step
+/// 0.1 then), ESO alpha 0.01.
 double default_step(Method m);
 /// The step a run uses: settings.step, or default_step(method) when it is 0.
 double step_of(const RetargetSettings& s);
@@ -61,9 +64,10 @@ double step_of(const RetargetSettings& s);
 /// about step * fraction per iteration whatever its gradient, and E_j2j's pull on it is strong
 /// (lambda 1000) while the paper's root term only compares velocities, so a fast root shifted
 /// the whole body to reach contacts and kept the shift. Measured on the 18 generated cases with
-/// the paper's root term (penetration / contact error / position error as a multiple of
-/// copy-ik's): optimize 0.1: 0.185 / 0.0123 / 1.62x; 0.05: 0.180 / 0.0105 / 1.48x; 0.03: 0.203
-/// / 0.0110 / 1.36x; 0.01: 0.167 / 0.0111 / 1.43x; 0.003: 0.198 / 0.0107 / 1.23x. ESO: 0.01
+/// gamma 100 and the paper's root term (penetration / contact error / position error as a multiple
+/// of copy-ik's): optimize 0.1: 0.185 / 0.0123 / 1.62x; 0.05: 0.180 / 0.0105 / 1.48x; 0.03: 0.203
+/// / 0.0110 / 1.36x; 0.01: 0.167 / 0.0111 / 1.43x; 0.003: 0.198 / 0.0107 / 1.23x (at gamma 300,
+/// the default: 0.003 1.39x, 0.03 1.57x). ESO: 0.01
 /// doubled network+eso's position error (ESO's root correction undoes the network's drift).
 double default_root_step(Method m);
 /// The root-step fraction a run uses: settings.root_step, or default_root_step(method).
