@@ -184,11 +184,8 @@ int run(int argc, char** argv) {
               &o.open.motion)
       .option("--clip", "C", "clip name or index (in M, or in S)", &o.open.clip)
       .multi("--target", "T", "target character (repeatable)", &o.open.targets, true)
-      .multi(
-          "--set", "KEY=VALUE",
-          "a retarget setting: method, lambda, beta, gamma, omega, rho, sigma, root_pull, geodesic "
-          "(on/off), geodesic_strength, iters, step, fps (repeatable)",
-          &sets)
+      .multi("--set", "KEY=VALUE",
+             std::string("a retarget setting: ") + kSettingKeys + " (repeatable)", &sets)
       .option("--frames", "N", "render N frames once loaded, then exit", &o.frames)
       .option("--start-frame", "F", "first frame shown (default 0)", &o.start_frame)
       .option("--screenshot", "OUT.png", "with --frames: PNG of the last frame (UI included)",

@@ -116,9 +116,7 @@ void apply_setting(RetargetSettings& s, const std::string& kv) {
     number(d);
     f.iters = int(d);
   } else
-    throw UsageError("unknown setting '" + key +
-                     "' (method, lambda, beta, gamma, omega, rho, sigma, root_pull, geodesic, "
-                     "geodesic_strength, iters, step, root_step, fps)");
+    throw UsageError("unknown setting '" + key + "' (" + kSettingKeys + ")");
   s = f.apply(s);
 }
 

@@ -27,9 +27,13 @@ struct SettingsFlags {
   RetargetSettings apply(RetargetSettings s = {}) const;
 };
 
-/// A `key=value` setting (the viewer's --set): method, lambda, beta, gamma, omega, rho, sigma,
-/// root_pull, geodesic (on/off), geodesic_strength, iters, step, root_step, fps. Throws UsageError
-/// when unknown.
+/// The keys apply_setting takes, for help texts and errors.
+inline constexpr const char* kSettingKeys =
+    "method, lambda, beta, gamma, omega, rho, sigma, root_pull, geodesic (on/off), "
+    "geodesic_strength, iters, step, root_step, fps";
+
+/// A `key=value` setting (the viewer's --set), one of kSettingKeys. Throws UsageError when
+/// unknown.
 void apply_setting(RetargetSettings& s, const std::string& key_value);
 
 nlohmann::json settings_to_json(const RetargetSettings& s);
