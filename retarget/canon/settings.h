@@ -16,7 +16,7 @@ struct EnergyWeights {
   /// foot contact (E_foot, in m^2 per frame like E_j2j: with 1 planted feet slid 2-3 cm over a
   /// standing clip and the body drifted with them; 300 measured, README "Weights": with the slow
   /// root of optimize, 100 let a crouch onto shorter legs lift the feet, KayKit PickUp -> Monk
-  /// foot accuracy 0.74, 300: 1.0)
+  /// foot accuracy 0.74, 300: 0.90, 1000: 1.0 but position error 1.65x copy-ik)
   double gamma = 300.0;
   double omega = 1.0; ///< end-effector velocities (E_ee)
   /// joint rotations inside E_weak (10 measured: with 1 the optimiser bent the spine and neck
