@@ -38,8 +38,17 @@ std::string cannot_run() {
   return {};
 }
 
+// The viewer under xvfb-run with its X authority file and its error log beside `config` (in the
+// test's temporary folder): without -f, xvfb-run makes its own temporary folder and, now and
+// then, fails to remove it after the command ("problem while cleaning up temporary
+// directory", exit 5 instead of the viewer's status).
 std::string view_command(const std::string& config, const std::string& args) {
-  return "TACTILE_VIEWER_CONFIG=" + quoted(config) + " xvfb-run -a -s '-screen 0 1280x720x24' " +
+  static int calls = 0;
+  const fs::path dir = fs::path(config).parent_path();
+  const std::string n = std::to_string(++calls);
+  return "TACTILE_VIEWER_CONFIG=" + quoted(config) + " xvfb-run -a -f " +
+         quoted((dir / ("Xauthority-" + n)).string()) + " -e " +
+         quoted((dir / ("xvfb-" + n + ".log")).string()) + " -s '-screen 0 1280x720x24' " +
          tactile_binary() + " view " + args;
 }
 
