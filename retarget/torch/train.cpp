@@ -29,6 +29,8 @@ void TrainOptions::validate() const {
   if (!(beta1 >= 0 && beta1 < 1)) throw Error("training: beta1 must be in [0, 1)");
   if (!(grad_clip > 0)) throw Error("training: gradient clip must be positive");
   if (point_samples < 1) throw Error("training: point samples must be at least 1");
+  if (!(contact_windows >= 0 && contact_windows <= 1))
+    throw Error("training: --contact-windows must be in [0, 1]");
   if (checkpoint_every < 1) throw Error("training: checkpoint interval must be at least 1");
   if (log_every < 1) throw Error("training: log interval must be at least 1");
   if (out.empty()) throw Error("training: an output weights path is required (--out)");
@@ -147,7 +149,7 @@ public:
     Batch b;
     b.target = std::uniform_int_distribution<int>(0, int(set_.targets().size()) - 1)(rng);
     for (int i = 0; i < o_.batch; ++i)
-      b.windows.push_back(set_.draw(rng, o_.clip_frames));
+      b.windows.push_back(set_.draw(rng, o_.clip_frames, o_.contact_windows));
     return b;
   }
   Batch draw() { return draw(rng_); }
@@ -400,6 +402,7 @@ TrainResult train_network(const std::vector<TrainSource>& sources,
                     {"beta1", o.beta1},
                     {"grad_clip", o.grad_clip},
                     {"point_samples", o.point_samples},
+                    {"contact_windows", o.contact_windows},
                     {"threads", o.threads},
                     {"weights", weights_json(o.weights)}};
     j["data"] = {{"motions", result.motions},

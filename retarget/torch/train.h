@@ -52,9 +52,12 @@ struct TrainOptions {
   int threads = 1;
   uint64_t seed = 1;
   double learning_rate = 5e-4;
-  double beta1 = 0.5;         ///< Adam beta1 (NKN)
-  double grad_clip = 25;      ///< gradient-norm clip (NKN)
-  int point_samples = 2048;   ///< target vertices the PointNet sees per step (all when fewer)
+  double beta1 = 0.5;       ///< Adam beta1 (NKN)
+  double grad_clip = 25;    ///< gradient-norm clip (NKN)
+  int point_samples = 2048; ///< target vertices the PointNet sees per step (all when fewer)
+  /// Fraction of the windows drawn around a self-contact frame (TrainingSet::draw); 0: windows
+  /// by motion weight alone (about 5 % of the frames have self-contacts).
+  double contact_windows = 0;
   EnergyWeights weights;      ///< of the training loss (E_full)
   std::string out;            ///< final weights (written atomically; required)
   std::string checkpoint;     ///< checkpoint file; empty = out + ".ckpt"

@@ -5,6 +5,7 @@
 #include "retarget/contacts/contact_analysis.h"
 #include "retarget/torch/network_features.h"
 
+#include <algorithm>
 #include <cmath>
 
 namespace tactile::net {
@@ -95,6 +96,17 @@ TrainingSet::TrainingSet(const std::vector<TrainSource>& sources,
   for (const auto& m : motions_)
     weight.push_back(m.weight);
   pick_ = std::discrete_distribution<int>(weight.begin(), weight.end());
+  std::vector<double> contact_weight;
+  contact_frame_list_.assign(motions_.size(), {});
+  for (size_t i = 0; i < motions_.size(); ++i) {
+    for (int f = 0; f < int(motions_[i].contacts.size()); ++f)
+      if (!motions_[i].contacts[f].empty()) contact_frame_list_[i].push_back(f);
+    contact_weight.push_back(contact_frame_list_[i].empty() ? 0.0 : motions_[i].weight);
+  }
+  if (std::any_of(contact_weight.begin(), contact_weight.end(), [](double w) { return w > 0; }))
+    pick_contact_ = std::discrete_distribution<int>(contact_weight.begin(), contact_weight.end());
+  else
+    contact_frame_list_.clear();
 
   for (const TrainTarget& t : targets) {
     tick("preparing target " + t.label);
@@ -132,7 +144,18 @@ int TrainingSet::contact_frames() const {
   return n;
 }
 
-std::pair<int, int> TrainingSet::draw(std::mt19937_64& rng, int frames) const {
+std::pair<int, int> TrainingSet::draw(std::mt19937_64& rng, int frames,
+                                      double contact_windows) const {
+  if (contact_windows > 0 && !contact_frame_list_.empty() &&
+      std::uniform_real_distribution<double>(0, 1)(rng) < contact_windows) {
+    int m = const_cast<std::discrete_distribution<int>&>(pick_contact_)(rng);
+    const std::vector<int>& cf = contact_frame_list_[m];
+    const int n = int(motions_[m].poses.size());
+    const int c = cf[std::uniform_int_distribution<size_t>(0, cf.size() - 1)(rng)];
+    if (n < frames) return {m, c}; // played forth and back: the window starts on the contact
+    const int lo = std::max(0, c - frames + 1), hi = std::min(c, n - frames);
+    return {m, int(std::uniform_int_distribution<int>(lo, std::max(lo, hi))(rng))};
+  }
   int m = const_cast<std::discrete_distribution<int>&>(pick_)(rng);
   int n = int(motions_[m].poses.size());
   int span = n >= frames ? n - frames + 1 : 2 * (n - 1);

@@ -69,8 +69,10 @@ public:
   int contact_frames() const;
 
   /// Draws a motion (by weight) and a start; `frames` poses, played forth and back when the
-  /// motion is shorter.
-  std::pair<int, int> draw(std::mt19937_64& rng, int frames) const;
+  /// motion is shorter. With probability `contact_windows` the window is drawn around a
+  /// self-contact frame instead: a motion with self-contacts (by weight), one of its contact
+  /// frames uniformly, a start that puts it inside the window.
+  std::pair<int, int> draw(std::mt19937_64& rng, int frames, double contact_windows = 0) const;
   /// The window [start, start + frames) of `motion` for `target`.
   Window window(int motion, int start, int frames, int target);
 
@@ -82,6 +84,8 @@ private:
   std::vector<PreparedMotion> motions_;
   std::vector<PreparedTarget> targets_;
   std::discrete_distribution<int> pick_;
+  std::discrete_distribution<int> pick_contact_;     ///< motions with self-contacts (weight 0 else)
+  std::vector<std::vector<int>> contact_frame_list_; ///< per motion, its self-contact frames
 };
 
 } // namespace tactile::net

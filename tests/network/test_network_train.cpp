@@ -8,6 +8,7 @@
 #include "retarget/canon/canon_rig.h"
 #include "retarget/torch/network.h"
 #include "retarget/torch/train.h"
+#include "retarget/torch/train_data.h"
 #include "retarget/torch/train_pool.h"
 #include "tests/support.h"
 
@@ -107,6 +108,32 @@ TEST_CASE("training resumes from its checkpoint", "[network][train]") {
   } catch (const Error& e) {
     CHECK(std::string(e.what()).find(o.out + ".ckpt") != std::string::npos);
   }
+}
+
+TEST_CASE("contact windows are drawn around self-contact frames", "[network][train]") {
+  TrainPool pool = tiny_train_pool(3);
+  net::TrainingSet set(pool.sources, pool.targets, EnergyWeights{});
+  REQUIRE(set.contact_frames() > 0);
+  const int T = 20;
+  auto has_contact = [&](std::pair<int, int> w) {
+    net::Window win = set.window(w.first, w.second, T, 0);
+    for (const auto& c : win.contacts)
+      if (!c.empty()) return true;
+    return false;
+  };
+  std::mt19937_64 rng(7);
+  int plain = 0;
+  for (int i = 0; i < 200; ++i) {
+    INFO("draw " << i);
+    CHECK(has_contact(set.draw(rng, T, 1.0)));
+    plain += has_contact(set.draw(rng, T, 0.0)) ? 1 : 0;
+  }
+  // Drawn by motion weight alone, some windows miss every contact.
+  CHECK(plain < 200);
+  TrainOptions o = tiny_train_options();
+  o.out = "/tmp/never-written.bin";
+  o.contact_windows = 1.5;
+  CHECK_THROWS_AS(o.validate(), Error);
 }
 
 TEST_CASE("training refuses bad options", "[network][train]") {
