@@ -84,6 +84,11 @@ constexpr int kPatch = 8;
 // spawning a thread for them cost more than it saved in measurements, so they run on the
 // calling thread below this many patches.
 constexpr int kParallelPatches = 16384;
+// A posed triangle whose area is below this fraction of its reference area (its bone scaled
+// below about 1 %) is collapsed: no surface to touch or penetrate. glTF clips scale bones to 0
+// to hide parts; a body collapsed to a point would otherwise report every pair of its
+// triangles (10k triangles: 5e7 pairs, tens of GB).
+constexpr float kCollapsedArea = 1e-4f;
 
 /// The boxes of one patch's triangles, lane x = the patch's x-th triangle (empty lanes never
 /// overlap anything: lo = +inf, hi = -inf).
@@ -138,6 +143,9 @@ struct CollisionDetector::Impl {
   std::vector<std::array<float, 6>> patch_box;
 
   std::vector<float> positions; // vertex_count * 3
+  // Per triangle: kCollapsedArea^2 * |cross|^2 of its reference pose. A posed triangle whose
+  // |cross|^2 falls below it is collapsed (compute_boxes) and takes part in no query.
+  std::vector<float> collapsed_below;
   bool have_positions = false;
   bool dirty = true;          // positions changed since the last commit
   float built_inflation = -1; // box inflation of the committed BVH
@@ -345,15 +353,21 @@ struct CollisionDetector::Impl {
                                         -INFINITY, -INFINITY, -INFINITY};
             const uint32_t first = patch_start[p], n = patch_start[p + 1] - first;
             for (uint32_t x = 0; x < uint32_t(kPatch); ++x) {
-              if (x >= n) {
+              const float* p0 = nullptr;
+              const float *p1 = nullptr, *p2 = nullptr;
+              if (x < n) {
+                const uint32_t f = order[first + x];
+                const auto& t = triangles[f];
+                p0 = &positions[3 * size_t(t[0])];
+                p1 = &positions[3 * size_t(t[1])];
+                p2 = &positions[3 * size_t(t[2])];
+                if (collapsed(f, p0, p1, p2)) p0 = nullptr;
+              }
+              if (!p0) { // empty lane: overlaps nothing
                 for (int a = 0; a < 3; ++a)
                   pb.v[a][x] = INFINITY, pb.v[3 + a][x] = -INFINITY;
                 continue;
               }
-              const auto& t = triangles[order[first + x]];
-              const float* p0 = &positions[3 * size_t(t[0])];
-              const float* p1 = &positions[3 * size_t(t[1])];
-              const float* p2 = &positions[3 * size_t(t[2])];
               for (int a = 0; a < 3; ++a) {
                 const float lo = std::min({p0[a], p1[a], p2[a]}) - e;
                 const float hi = std::max({p0[a], p1[a], p2[a]}) + e;
@@ -363,10 +377,20 @@ struct CollisionDetector::Impl {
                 all[3 + a] = std::max(all[3 + a], hi);
               }
             }
+            if (all[0] > all[3]) { // every triangle collapsed: a point box, its lanes empty
+              const float* v = &positions[3 * size_t(triangles[order[first]][0])];
+              all = {v[0], v[1], v[2], v[0], v[1], v[2]};
+            }
             patch_box[size_t(p)] = all;
           }
         },
         kParallelPatches);
+  }
+
+  bool collapsed(uint32_t f, const float* p0, const float* p1, const float* p2) const {
+    const Vec3 a(p1[0] - p0[0], p1[1] - p0[1], p1[2] - p0[2]);
+    const Vec3 b(p2[0] - p0[0], p2[1] - p0[1], p2[2] - p0[2]);
+    return a.cross(b).squaredNorm() < collapsed_below[f];
   }
 
   static void bounds_cb(const RTCBoundsFunctionArguments* args) {
@@ -538,6 +562,13 @@ CollisionDetector::CollisionDetector(std::span<const Vec3> reference_positions,
     for (int k = 0; k < 3; ++k)
       s.welded[f][k] = weld[s.triangles[f][k]];
   s.positions.assign(size_t(s.vertex_count) * 3, 0.0f);
+  s.collapsed_below.resize(s.triangles.size());
+  for (size_t f = 0; f < s.triangles.size(); ++f) {
+    const auto& t = s.triangles[f];
+    const Vec3 a = reference_positions[t[1]] - reference_positions[t[0]];
+    const Vec3 b = reference_positions[t[2]] - reference_positions[t[0]];
+    s.collapsed_below[f] = kCollapsedArea * kCollapsedArea * a.cross(b).squaredNorm();
+  }
   s.build_patches(reference_positions);
 
   RTCDevice device = shared_device();

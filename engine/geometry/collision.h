@@ -12,6 +12,10 @@
 // tested, and runs an exact triangle-triangle test on the rest. Proximity queries inflate the
 // boxes by half the distance and compute exact triangle-triangle distances.
 //
+// Collapsed triangles: a posed triangle whose area fell below 1e-4 of its reference area (its
+// bone scaled to about 0, as glTF clips do to hide parts) has no surface and is left out of
+// every query (a body scaled to a point would otherwise pair every triangle with every other).
+//
 // Nothing assumes connectivity: the separate meshes of a character (Mesh::part) are one
 // triangle list here, and pairs across parts are tested like any other.
 //

@@ -7,6 +7,7 @@
 
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 #include <set>
@@ -67,6 +68,43 @@ TEST_CASE("collision: two overlapping boxes give the known triangle pairs", "[ge
     m.positions[v].x() += 1.0f;
   CollisionDetector d(m);
   d.update(m.positions);
+  CHECK(d.intersecting().empty());
+}
+
+TEST_CASE("collision: collapsed triangles (a part scaled to 0) take part in no query",
+          "[geometry]") {
+  // Two overlapping boxes (the pairs of the test above), and a sphere elsewhere.
+  Mesh m = make_box({0, 0, 0}, {1, 1, 1});
+  append_part(m, make_box({0.5f, 0.25f, 0.25f}, {1.5f, 0.75f, 0.75f}));
+  const size_t sphere_first = m.positions.size();
+  append_part(m, make_icosphere({5, 0, 0}, 0.5f, 3));
+  CollisionDetector d(m);
+  std::vector<Vec3> posed = m.positions;
+  d.update(posed);
+  const size_t boxes = d.intersecting().size();
+  REQUIRE(boxes >= 8);
+  // The sphere scaled to a point (a hidden part): without the rule every pair of its
+  // triangles would intersect there.
+  for (size_t v = sphere_first; v < posed.size(); ++v)
+    posed[v] = Vec3(5, 0, 0);
+  d.update(posed);
+  CHECK(d.intersecting().size() == boxes);
+  CHECK(d.near_triangles(0.01f).size() == d.intersecting().size());
+  // Scaled to 2 % it is still a surface: small, but its triangles do not overlap.
+  for (size_t v = sphere_first; v < posed.size(); ++v)
+    posed[v] = Vec3(5, 0, 0) + 0.02f * (m.positions[v] - Vec3(5, 0, 0));
+  d.update(posed);
+  CHECK(d.intersecting().size() == boxes);
+  // The whole mesh at one point: nothing.
+  std::fill(posed.begin(), posed.end(), Vec3(1, 2, 3));
+  d.update(posed);
+  CHECK(d.intersecting().empty());
+  CHECK(d.near_triangles(0.1f).empty());
+  // A box collapsed onto the face of the other reports nothing either.
+  posed = m.positions;
+  for (size_t v = 8; v < 16; ++v)
+    posed[v] = Vec3(1, 0.5f, 0.5f);
+  d.update(posed);
   CHECK(d.intersecting().empty());
 }
 
