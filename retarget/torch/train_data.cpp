@@ -97,16 +97,18 @@ TrainingSet::TrainingSet(const std::vector<TrainSource>& sources,
     weight.push_back(m.weight);
   pick_ = std::discrete_distribution<int>(weight.begin(), weight.end());
   std::vector<double> contact_weight;
+  bool any_contact = false;
   contact_frame_list_.assign(motions_.size(), {});
   for (size_t i = 0; i < motions_.size(); ++i) {
     for (int f = 0; f < int(motions_[i].contacts.size()); ++f)
       if (!motions_[i].contacts[f].empty()) contact_frame_list_[i].push_back(f);
+    any_contact |= !contact_frame_list_[i].empty();
     contact_weight.push_back(contact_frame_list_[i].empty() ? 0.0 : motions_[i].weight);
   }
-  if (std::any_of(contact_weight.begin(), contact_weight.end(), [](double w) { return w > 0; }))
+  if (any_contact)
     pick_contact_ = std::discrete_distribution<int>(contact_weight.begin(), contact_weight.end());
   else
-    contact_frame_list_.clear();
+    contact_frame_list_.clear(); // draw() then ignores contact_windows
 
   for (const TrainTarget& t : targets) {
     tick("preparing target " + t.label);
@@ -153,8 +155,9 @@ std::pair<int, int> TrainingSet::draw(std::mt19937_64& rng, int frames,
     const int n = int(motions_[m].poses.size());
     const int c = cf[std::uniform_int_distribution<size_t>(0, cf.size() - 1)(rng)];
     if (n < frames) return {m, c}; // played forth and back: the window starts on the contact
+    // Starts whose window holds frame c (lo <= hi since c < n).
     const int lo = std::max(0, c - frames + 1), hi = std::min(c, n - frames);
-    return {m, int(std::uniform_int_distribution<int>(lo, std::max(lo, hi))(rng))};
+    return {m, std::uniform_int_distribution<int>(lo, hi)(rng)};
   }
   int m = const_cast<std::discrete_distribution<int>&>(pick_)(rng);
   int n = int(motions_[m].poses.size());
