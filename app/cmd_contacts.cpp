@@ -6,6 +6,7 @@
 #include "engine/humanoid/humanoid.h"
 #include "engine/io/io.h"
 #include "retarget/canon/canon_rig.h"
+#include "retarget/canon/scale_animation.h"
 #include "retarget/contacts/bind_motion.h"
 #include "retarget/contacts/contact_analysis.h"
 #include "retarget/contacts/correspondence.h"
@@ -86,6 +87,11 @@ int run(int argc, char** argv) {
     m = select_clip(src, clip);
     label = source + " [" + m.name + "]";
   }
+  std::vector<std::string> warnings;
+  m = read_without_collapsed_scales(src.character.skeleton, m, motion.empty() ? source : motion,
+                                    warnings);
+  for (const auto& w : warnings)
+    std::fprintf(stderr, "warning: %s\n", w.c_str());
   std::optional<Asset> tgt;
   if (!target.empty()) {
     tgt = load_asset(target);

@@ -122,6 +122,7 @@ int run(int argc, char** argv) {
 
   // results[case][method]
   std::vector<std::vector<RetargetResult>> results(cases.size());
+  std::vector<std::vector<std::string>> warnings(cases.size()); // the Retargeter's, per case
   ProgressBar bar("eval", quiet);
   const double per_case = 1.0 / cases.size();
   for (size_t c = 0; c < cases.size(); ++c) {
@@ -138,6 +139,7 @@ int run(int argc, char** argv) {
                   [&](double f, const std::string&) {
                     return bar.update(base + per_case * 0.3 * f, k.name + ": contacts");
                   });
+    warnings[c] = rt.warnings();
     for (size_t m = 0; m < settings.size(); ++m) {
       double mb = base + per_case * (0.3 + 0.7 * m / settings.size());
       results[c].push_back(rt.run(
@@ -150,6 +152,9 @@ int run(int argc, char** argv) {
     }
   }
   bar.finish();
+  for (size_t c = 0; c < cases.size(); ++c)
+    for (const auto& w : warnings[c])
+      std::fprintf(stderr, "warning: %s: %s\n", cases[c].name.c_str(), w.c_str());
 
   // Means over cases (NaN values, e.g. no contact frames, are left out of a mean).
   std::vector<std::array<double, 5>> mean(settings.size());
@@ -205,6 +210,7 @@ int run(int argc, char** argv) {
     for (size_t c = 0; c < cases.size(); ++c) {
       nlohmann::json cj;
       cj["name"] = cases[c].name;
+      cj["warnings"] = warnings[c];
       for (size_t m = 0; m < settings.size(); ++m) {
         nlohmann::json mj = metrics_to_json(results[c][m].metrics);
         mj.erase("per_frame");

@@ -7,6 +7,7 @@
 #include "engine/humanoid/humanoid.h"
 #include "engine/io/io.h"
 #include "retarget/canon/canon_rig.h"
+#include "retarget/canon/scale_animation.h"
 #include "retarget/contacts/bind_motion.h"
 #include "retarget/metrics/metrics.h"
 
@@ -67,6 +68,11 @@ int run(int argc, char** argv) {
     if (src.clips.empty()) throw Error(source, "has no animation: give the motion with --motion M");
     sm = select_clip(src, clip);
   }
+  std::vector<std::string> warnings;
+  sm = read_without_collapsed_scales(src.character.skeleton, sm, motion.empty() ? source : motion,
+                                     warnings);
+  for (const auto& w : warnings)
+    std::fprintf(stderr, "warning: %s\n", w.c_str());
   Asset tgt = load_asset(target);
   tgt.character.source_path = target;
   if (!tgt.character.has_mesh()) throw Error(target, "target needs a mesh");

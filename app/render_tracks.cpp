@@ -53,6 +53,10 @@ BuiltTracks build_tracks(std::shared_ptr<const Character> source,
     check_render_method(m);
   if (!source || !motion) throw Error("render: no source character or motion");
   BuiltTracks out;
+  auto add_warning = [&out](const std::string& w) {
+    if (std::find(out.warnings.begin(), out.warnings.end(), w) == out.warnings.end())
+      out.warnings.push_back(w);
+  };
   const int retarget_methods = int(std::count_if(methods.begin(), methods.end(),
                                                  [](const std::string& m) { return m != "rest"; }));
   const int jobs = std::max(1, int(targets.size()) * retarget_methods);
@@ -94,8 +98,13 @@ BuiltTracks build_tracks(std::shared_ptr<const Character> source,
       s.method = parse_method(method);
       RetargetResult r = rt->run(s, sub(0.3, 1.0), run);
       ++job;
-      for (const auto& w : r.warnings)
-        out.warnings.push_back(tg.label + " / " + method + ": " + w);
+      for (const auto& w : r.warnings) {
+        // The Retargeter's own warnings (about the inputs) once per target, not per method.
+        const auto& shared = rt->warnings();
+        const bool input = std::find(shared.begin(), shared.end(), w) != shared.end();
+        const std::string line = tg.label + (input ? "" : " / " + method) + ": " + w;
+        add_warning(line);
+      }
 
       if (!source_overlays) {
         // Source overlays: self-contact pairs and foot contacts, per source frame.
@@ -110,7 +119,7 @@ BuiltTracks build_tracks(std::shared_ptr<const Character> source,
       std::vector<std::string> overlay_warnings;
       tr.overlays = viewer::target_overlays(*rt, r, kinds, &overlay_warnings);
       for (const auto& w : overlay_warnings)
-        out.warnings.push_back(tg.label + ": " + w);
+        add_warning(tg.label + ": " + w);
       MethodResult mr;
       mr.target = tg.label;
       mr.method = method;

@@ -4,6 +4,7 @@
 #include "engine/geometry/geodesic.h"
 #include "engine/humanoid/humanoid.h"
 #include "retarget/canon/foot_ik.h"
+#include "retarget/canon/scale_animation.h"
 #include "retarget/contacts/correspondence.h"
 #include "retarget/pipeline/method_runner.h"
 
@@ -32,12 +33,14 @@ Retargeter::Retargeter(const Character& source, const Motion& motion, const Char
     : impl_(std::make_unique<Impl>(source, motion, target)) {
   Impl& I = *impl_;
   motion.validate(source.skeleton);
+  I.motion = read_without_collapsed_scales(source.skeleton, motion, source.source_path, I.warnings);
+  const Motion& clip = I.motion;
   report_progress(progress, 0.0, "mapping skeletons");
   HumanoidMap smap = map_humanoid(source.skeleton);
   HumanoidMap tmap = map_humanoid(target.skeleton);
-  I.source_rig = build_source_rig(source, smap, motion);
+  I.source_rig = build_source_rig(source, smap, clip);
   I.target_rig = build_canon_rig(target, tmap);
-  I.source_poses = canon_poses_from_motion(source.skeleton, I.source_rig, motion);
+  I.source_poses = canon_poses_from_motion(source.skeleton, I.source_rig, clip);
   I.copy_poses = copy_canon_poses(I.source_rig, I.target_rig, I.source_poses);
   if (!target.has_mesh())
     I.warnings.push_back(target.source_path +
@@ -49,7 +52,7 @@ Retargeter::Retargeter(const Character& source, const Motion& motion, const Char
         [&progress, a, b](double f, const std::string& s) { return progress(a + (b - a) * f, s); };
   };
   if (source.has_mesh()) {
-    I.contacts = analyze_contacts(source, I.source_rig, motion, {}, sub(0.05, 0.75));
+    I.contacts = analyze_contacts(source, I.source_rig, clip, {}, sub(0.05, 0.75));
     if (target.has_mesh()) {
       report_progress(progress, 0.75, "vertex correspondence");
       I.correspondence = compute_correspondence(I.source_rig, I.target_rig, {}, sub(0.75, 0.95));
@@ -57,15 +60,15 @@ Retargeter::Retargeter(const Character& source, const Motion& motion, const Char
     }
   } else {
     // Foot contacts come from the skeleton alone; self-contacts need the source's mesh.
-    I.contacts.fps = motion.fps;
+    I.contacts.fps = clip.fps;
     I.contacts.height = I.source_rig.height;
-    I.contacts.self.assign(motion.frames, {});
-    I.contacts.feet = detect_foot_contacts(source.skeleton, I.source_rig, motion, {});
+    I.contacts.self.assign(clip.frames, {});
+    I.contacts.feet = detect_foot_contacts(source.skeleton, I.source_rig, clip, {});
     I.warnings.push_back(source.source_path +
                          ": source has no mesh: self-contacts cannot be detected (use "
                          "`tactile make-character --skeleton` to build a body for it)");
   }
-  if (I.target_pairs.size() != size_t(motion.frames)) I.target_pairs.assign(motion.frames, {});
+  if (I.target_pairs.size() != size_t(clip.frames)) I.target_pairs.assign(clip.frames, {});
   if (target.has_mesh()) I.detector = overlay_detector(target.mesh);
   I.runner = std::make_unique<MethodRunner>(source, target, I.source_rig, I.target_rig);
   report_progress(progress, 1.0, "ready");

@@ -172,3 +172,30 @@ TEST_CASE("solve_frame re-solves one frame like the run", "[pipeline]") {
   for (int k = 0; k < kCanonCount; ++k)
     CHECK(p.local[k].angularDistance(r.poses[3].local[k]) < 1e-5f);
 }
+
+TEST_CASE("a clip that scales the hips to 0 retargets like the clip without scales", "[pipeline]") {
+  // glTF clips hide parts by scaling a bone to 0; the rotations read from such a frame's world
+  // matrices were garbage (the copy stood upside down). Scale animation is not retargeted.
+  const Character& c = generated("average");
+  const Character& bulky = generated("bulky");
+  const Motion plain = arms_down(c, 8, 60);
+  Motion hidden = plain;
+  hidden.scales.assign(size_t(hidden.frames) * hidden.joints, Vec3::Ones());
+  const int hips = joint_index(c.skeleton, "Hips");
+  for (int f = 3; f <= 5; ++f)
+    hidden.scales[size_t(f) * hidden.joints + hips] = Vec3::Zero();
+  Retargeter ra(c, plain, bulky), rb(c, hidden, bulky);
+  CHECK(ra.warnings().empty());
+  REQUIRE(rb.warnings().size() == 1);
+  CHECK_THAT(rb.warnings()[0], Catch::Contains("Hips") && Catch::Contains("3 of 8 frames"));
+  for (Method method : {Method::Copy, Method::Optimize}) {
+    RetargetSettings s;
+    s.method = method;
+    s.iterations = 10;
+    const RetargetResult a = ra.run(s), b = rb.run(s);
+    INFO(method_name(method));
+    CHECK(max_joint_difference(bulky.skeleton, a.motion, b.motion) < 1e-6f);
+    CHECK(b.metrics.foot_accuracy == a.metrics.foot_accuracy);
+    CHECK(b.metrics.penetration == Approx(a.metrics.penetration));
+  }
+}
