@@ -85,36 +85,33 @@ void bench_network(const Options& o, Report& r) {
   net->run(rt.source_poses(), std::vector<FrameInputs>(in.begin(), in.begin() + 1), motion.fps, s);
   r.add("network_eso_fps", fps_of(*net, s, eso_runs), "frames/s",
         "network+eso, N = 30, collisions re-detected every 10 steps (default)");
-  {
-    EsoOptions eo;
-    eo.redetect_every = 0;
-    NetworkRetargeter once(weights, rt.source_rig(), target, rt.target_rig(), nullptr, eo);
-    once.run(rt.source_poses(), std::vector<FrameInputs>(in.begin(), in.begin() + 1), motion.fps,
-             s);
-    r.add("network_eso_detect_once_fps", fps_of(once, s, eso_runs), "frames/s",
+  // One ESO variant: its own retargeter, the first frame outside the timing (geodesic table).
+  auto variant = [&](const char* key, const EsoOptions& eo, const std::string& what) {
+    NetworkRetargeter v(weights, rt.source_rig(), target, rt.target_rig(), nullptr, eo);
+    v.run(rt.source_poses(), std::vector<FrameInputs>(in.begin(), in.begin() + 1), motion.fps, s);
+    r.add(key, fps_of(v, s, eso_runs), "frames/s", what);
+  };
+  EsoOptions once;
+  once.redetect_every = 0;
+  variant("network_eso_detect_once_fps", once,
           "network+eso, N = 30, one collision detection per frame");
-  }
-  {
-    EsoOptions eo;
-    eo.skip_inactive_frames = true;
-    NetworkRetargeter skip(weights, rt.source_rig(), target, rt.target_rig(), nullptr, eo);
-    skip.run(rt.source_poses(), std::vector<FrameInputs>(in.begin(), in.begin() + 1), motion.fps,
-             s);
-    r.add("network_eso_skip_inactive_fps", fps_of(skip, s, eso_runs), "frames/s",
+  EsoOptions last;
+  last.keep_best = false;
+  variant("network_eso_last_iterate_fps", last,
+          "network+eso, N = 30, the last iterate decoded (no detection after the last step)");
+  EsoOptions skip;
+  skip.skip_inactive_frames = true;
+  variant("network_eso_skip_inactive_fps", skip,
           "network+eso, N = 30, no steps on frames without contacts or penetrations");
-  }
   for (bool fused : {true, false}) {
     // What the plain steps replaced: LibTorch autograd through the decoder, with the fused
     // energy node or with the op-based energy (~50 ops).
     EsoOptions eo;
     eo.plain_steps = false;
     eo.fused_energy = fused;
-    NetworkRetargeter ag(weights, rt.source_rig(), target, rt.target_rig(), nullptr, eo);
-    ag.run(rt.source_poses(), std::vector<FrameInputs>(in.begin(), in.begin() + 1), motion.fps, s);
-    r.add(fused ? "network_eso_autograd_fps" : "network_eso_autograd_op_energy_fps",
-          fps_of(ag, s, eso_runs), "frames/s",
-          std::string("network+eso, N = 30, LibTorch autograd steps, E_full ") +
-              (fused ? "as one fused node" : "from the op-based terms"));
+    variant(fused ? "network_eso_autograd_fps" : "network_eso_autograd_op_energy_fps", eo,
+            std::string("network+eso, N = 30, LibTorch autograd steps, E_full ") +
+                (fused ? "as one fused node" : "from the op-based terms"));
   }
   RetargetSettings no_int = s;
   no_int.weights.beta = 0;
@@ -144,7 +141,8 @@ void bench_network(const Options& o, Report& r) {
     if (solver == EsoSolver::Adam) {
       // Where an ESO frame's time goes.
       r.add("eso_detect_ms", 1e3 * detect / frames, "ms/frame",
-            "collision detection + active set, per frame (3 detections of 30 steps)");
+            "collision detection + active set, per frame (at steps 0, 10, 20 and after the last, "
+            "to pick the best iterate)");
       r.add("eso_forward_ms", 1e3 * forward / frames, "ms/frame",
             "30 decoder steps + FK + skinning of the active vertices + E_full, per frame");
       r.add("eso_backward_ms", 1e3 * backward / frames, "ms/frame",
@@ -154,7 +152,7 @@ void bench_network(const Options& o, Report& r) {
           "mean E_full(t) of the plain decode (the first ESO evaluation)");
     r.add(
         std::string("eso_") + name + "_energy_after", after / frames, "E_full",
-        std::string("mean E_full(t) after 30 ESO steps, ") +
+        std::string("mean E_full(t) of the decoded (best) iterate after 30 ESO steps, ") +
             (solver == EsoSolver::Adam ? "Adam (default)" : "plain gradient descent (Eq. 10-11)") +
             ", alpha " + std::to_string(step_of(es)));
   }

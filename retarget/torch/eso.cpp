@@ -19,6 +19,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <optional>
 
 namespace tactile {
@@ -202,14 +203,27 @@ struct NetworkRetargeter::Impl {
         p[i] -= step * m[i] / (std::sqrt(v[i]) / root_c2 + eps);
       }
     };
+    // The best iterate by its true energy (EsoOptions::keep_best): pairs detected there.
+    double best_e = std::numeric_limits<double>::infinity();
+    std::vector<float> best_z;
+    float best_d[3] = {0, 0, 0};
+    auto consider = [&](double e) {
+      if (!(e < best_e)) return;
+      best_e = e;
+      best_z = z;
+      std::copy(d, d + 3, best_d);
+    };
+    auto redetect_here = [&](int n, Clock::time_point t0) {
+      return redetect(n, in, w, torch::from_blob(local, {1, kCanonCount, 3, 3}, torch::kFloat32),
+                      torch::tensor({{ph[0] + o[0], ph[1] + o[1], ph[2] + o[2]}}), act, t0);
+    };
     for (int n = 0; n < s.iterations; ++n) {
       Clock::time_point t0 = Clock::now();
       kernel.forward(z.data(), d, local, o);
-      if (n % every == 0 &&
-          !redetect(n, in, w, torch::from_blob(local, {1, kCanonCount, 3, 3}, torch::kFloat32),
-                    torch::tensor({{ph[0] + o[0], ph[1] + o[1], ph[2] + o[2]}}), act, t0))
-        break;
+      const bool fresh = n % every == 0;
+      if (fresh && !redetect_here(n, t0)) break;
       const double e = energy::frame_energy(fin, local, o, gl, go);
+      if (fresh) consider(e);
       if (n == 0) stats.energy_start = e;
       stats.forward_seconds += seconds_since(t0);
       t0 = Clock::now();
@@ -227,7 +241,17 @@ struct NetworkRetargeter::Impl {
       ++stats.steps;
     }
     kernel.forward(z.data(), d, local, o);
-    stats.energy_end = energy::frame_energy(fin, local, o, nullptr, nullptr);
+    if (options.keep_best && !stats.skipped && stats.steps > 0) {
+      Clock::time_point t0 = Clock::now();
+      redetect_here(s.iterations, t0);
+      consider(energy::frame_energy(fin, local, o, nullptr, nullptr));
+      stats.forward_seconds += seconds_since(t0);
+      z = best_z;
+      std::copy(best_d, best_d + 3, d);
+      stats.energy_end = best_e;
+    } else {
+      stats.energy_end = energy::frame_energy(fin, local, o, nullptr, nullptr);
+    }
     if (stats.skipped) stats.energy_start = stats.energy_end;
     z_io = torch::from_blob(z.data(), {1, Z}, torch::kFloat32).clone();
     d_out = torch::from_blob(d, {1, 3}, torch::kFloat32).clone();

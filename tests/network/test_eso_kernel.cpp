@@ -108,6 +108,7 @@ TEST_CASE("ESO with plain steps equals ESO with autograd steps", "[network]") {
     EsoOptions plain_o, torch_o;
     plain_o.solver = torch_o.solver = solver;
     torch_o.plain_steps = false;
+    plain_o.keep_best = false; // autograd steps decode the last iterate
     // Plain gradient descent needs a small alpha (the foot term oscillates at 0.05).
     st.step = solver == EsoSolver::Adam ? 0.05 : 0.002;
     NetworkRetargeter plain(w, srig, target, trig, nullptr, plain_o);

@@ -295,6 +295,54 @@ TEST_CASE("ESO lowers E_full(t) on a frame with a forced contact", "[network]") 
   CHECK(ea.total == Approx(es.energy_start).epsilon(1e-3));
 }
 
+TEST_CASE("ESO decodes its best iterate by the true E_full(t)", "[network]") {
+  // Steps so large that Adam overshoots: the last iterate is worse than an earlier one.
+  // keep_best (default) decodes the iterate of lowest true energy (pairs detected at it), so
+  // ESO never ends above where it started, nor above its last iterate. The bundled network
+  // (an untrained one barely moves: its heads start near zero).
+  Scene s;
+  auto in = s.inputs();
+  const int t = 6;
+  uint32_t lh = box_vertex(side_box(0, kBoxHand), 0), rh = box_vertex(side_box(1, kBoxHand), 0);
+  in[t].contacts = {{lh, rh}, {lh + 1, rh + 1}};
+  const std::string w = default_network_weights();
+  int overshoots = 0;
+  for (double step : {0.3, 1.0, 3.0, 10.0, 30.0}) {
+    RetargetSettings st;
+    st.method = Method::NetworkEso;
+    st.iterations = 30;
+    st.step = step;
+    EsoOptions last_o, best_o;
+    last_o.keep_best = false;
+    NetworkRetargeter last(w, s.srig, s.target, s.trig, nullptr, last_o),
+        best(w, s.srig, s.target, s.trig, nullptr, best_o);
+    last.reset(30.0f);
+    best.reset(30.0f);
+    CanonPose prev;
+    for (int f = 0; f < t; ++f) {
+      prev = last.step(s.poses[f], in[f], st, false);
+      best.step(s.poses[f], in[f], st, false);
+    }
+    const CanonPose l = last.step(s.poses[t], in[t], st, true);
+    const CanonPose b = best.step(s.poses[t], in[t], st, true);
+    const EsoFrameStats es = best.last_eso_stats();
+    // Both scored by the energy's own evaluator (pairs detected at the pose), same previous.
+    RetargetSettings os = st;
+    os.method = Method::Optimize;
+    FrameOptimizer scorer(s.target, s.trig, s.srig, os);
+    FrameInputs fi = in[t];
+    fi.previous = &prev;
+    const double e_last = scorer.evaluate(fi, l).total, e_best = scorer.evaluate(fi, b).total;
+    INFO("alpha " << step << ": start " << es.energy_start << ", last iterate " << e_last
+                  << ", decoded " << e_best);
+    CHECK(e_best == Approx(es.energy_end).epsilon(1e-3));
+    CHECK(e_best <= es.energy_start * (1 + 1e-4));
+    CHECK(e_best <= e_last * (1 + 1e-4));
+    overshoots += e_best < 0.9 * e_last ? 1 : 0;
+  }
+  CHECK(overshoots > 0); // the case the option is for occurred
+}
+
 TEST_CASE("network refuses bad input", "[network]") {
   TempDir dir;
   const std::string w = dir.file("net.bin");
