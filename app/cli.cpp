@@ -155,6 +155,11 @@ static double now_seconds() {
   return duration<double>(steady_clock::now().time_since_epoch()).count();
 }
 
+void print_warnings(const std::vector<std::string>& warnings) {
+  for (const auto& w : warnings)
+    std::fprintf(stderr, "warning: %s\n", w.c_str());
+}
+
 ProgressBar::ProgressBar(std::string label, bool quiet)
     : label_(std::move(label)), quiet_(quiet), tty_(isatty(2)), start_(now_seconds()) {}
 

@@ -29,7 +29,7 @@ struct Registrar {
 };
 #define TACTILE_CAT2(a, b) a##b
 #define TACTILE_CAT(a, b) TACTILE_CAT2(a, b)
-#define TACTILE_COMMAND(name, summary, fn)                                                       \
+#define TACTILE_COMMAND(name, summary, fn)                                                         \
   static ::tactile::cli::Registrar TACTILE_CAT(tactile_registrar_, __LINE__)(name, summary, fn)
 
 /// Declarative flags. parse() returns false when --help was printed (exit 0 then).
@@ -69,6 +69,9 @@ private:
   std::vector<Opt> opts_;
   std::vector<Pos> pos_;
 };
+
+/// Prints each warning on stderr as "warning: TEXT".
+void print_warnings(const std::vector<std::string>& warnings);
 
 /// A progress bar on stderr: redraws in place on a terminal, prints every 10% otherwise.
 class ProgressBar {

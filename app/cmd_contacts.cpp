@@ -90,8 +90,7 @@ int run(int argc, char** argv) {
   std::vector<std::string> warnings;
   m = read_without_collapsed_scales(src.character.skeleton, m, motion.empty() ? source : motion,
                                     warnings);
-  for (const auto& w : warnings)
-    std::fprintf(stderr, "warning: %s\n", w.c_str());
+  print_warnings(warnings);
   std::optional<Asset> tgt;
   if (!target.empty()) {
     tgt = load_asset(target);

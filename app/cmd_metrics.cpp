@@ -71,8 +71,7 @@ int run(int argc, char** argv) {
   std::vector<std::string> warnings;
   sm = read_without_collapsed_scales(src.character.skeleton, sm, motion.empty() ? source : motion,
                                      warnings);
-  for (const auto& w : warnings)
-    std::fprintf(stderr, "warning: %s\n", w.c_str());
+  print_warnings(warnings);
   Asset tgt = load_asset(target);
   tgt.character.source_path = target;
   if (!tgt.character.has_mesh()) throw Error(target, "target needs a mesh");

@@ -154,8 +154,7 @@ int run(int argc, char** argv) {
         return bar.update(0.6 + 0.4 * f, s);
       });
   bar.finish();
-  for (const auto& w : built.warnings)
-    std::fprintf(stderr, "warning: %s\n", w.c_str());
+  print_warnings(built.warnings);
   std::fputs(app::metrics_table(built.results).c_str(), stdout);
   std::printf("%s: %d frames, %dx%d at %g fps (%.1f s, %s)\n", sum.path.c_str(), sum.frames, width,
               height, double(rs.compose.fps), sum.seconds, sum.gl.c_str());

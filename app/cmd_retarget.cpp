@@ -88,8 +88,7 @@ int run(int argc, char** argv) {
       settings, [&](double f, const std::string& s) { return bar.update(0.2 + 0.8 * f, s); },
       options);
   bar.finish();
-  for (const auto& w : r.warnings)
-    std::fprintf(stderr, "warning: %s\n", w.c_str());
+  print_warnings(r.warnings);
   save_asset(out, in.target.character, {r.motion});
   if (!report.empty())
     write_file_atomic(report, report_json(in, source, target, r, rt).dump(2) + "\n");

@@ -98,12 +98,11 @@ BuiltTracks build_tracks(std::shared_ptr<const Character> source,
       s.method = parse_method(method);
       RetargetResult r = rt->run(s, sub(0.3, 1.0), run);
       ++job;
+      // The Retargeter's own warnings (about the inputs) once per target, not per method.
+      const auto& inputs = rt->warnings();
       for (const auto& w : r.warnings) {
-        // The Retargeter's own warnings (about the inputs) once per target, not per method.
-        const auto& shared = rt->warnings();
-        const bool input = std::find(shared.begin(), shared.end(), w) != shared.end();
-        const std::string line = tg.label + (input ? "" : " / " + method) + ": " + w;
-        add_warning(line);
+        const bool input = std::find(inputs.begin(), inputs.end(), w) != inputs.end();
+        add_warning(tg.label + (input ? "" : " / " + method) + ": " + w);
       }
 
       if (!source_overlays) {

@@ -353,16 +353,20 @@ struct CollisionDetector::Impl {
                                         -INFINITY, -INFINITY, -INFINITY};
             const uint32_t first = patch_start[p], n = patch_start[p + 1] - first;
             for (uint32_t x = 0; x < uint32_t(kPatch); ++x) {
-              const uint32_t f = x < n ? order[first + x] : 0;
-              if (x >= n || collapsed(f)) { // empty lane: overlaps nothing
+              const float *p0 = nullptr, *p1 = nullptr, *p2 = nullptr;
+              if (x < n) {
+                const uint32_t f = order[first + x];
+                const auto& t = triangles[f];
+                p0 = &positions[3 * size_t(t[0])];
+                p1 = &positions[3 * size_t(t[1])];
+                p2 = &positions[3 * size_t(t[2])];
+                if (collapsed(f, p0, p1, p2)) p0 = nullptr;
+              }
+              if (!p0) { // empty lane (or a collapsed triangle): overlaps nothing
                 for (int a = 0; a < 3; ++a)
                   pb.v[a][x] = INFINITY, pb.v[3 + a][x] = -INFINITY;
                 continue;
               }
-              const auto& t = triangles[f];
-              const float* p0 = &positions[3 * size_t(t[0])];
-              const float* p1 = &positions[3 * size_t(t[1])];
-              const float* p2 = &positions[3 * size_t(t[2])];
               for (int a = 0; a < 3; ++a) {
                 const float lo = std::min({p0[a], p1[a], p2[a]}) - e;
                 const float hi = std::max({p0[a], p1[a], p2[a]}) + e;
@@ -382,13 +386,10 @@ struct CollisionDetector::Impl {
         kParallelPatches);
   }
 
-  /// Triangle f's posed area is below kCollapsedArea of its reference area.
-  bool collapsed(uint32_t f) const {
-    const auto& t = triangles[f];
-    const Eigen::Map<const Vec3> p0(&positions[3 * size_t(t[0])]);
-    const Eigen::Map<const Vec3> p1(&positions[3 * size_t(t[1])]);
-    const Eigen::Map<const Vec3> p2(&positions[3 * size_t(t[2])]);
-    return (p1 - p0).cross(p2 - p0).squaredNorm() < collapsed_below[f];
+  /// Triangle f, posed at p0 p1 p2, has an area below kCollapsedArea of its reference area.
+  bool collapsed(uint32_t f, const float* p0, const float* p1, const float* p2) const {
+    const Eigen::Map<const Vec3> a(p0), b(p1), c(p2);
+    return (b - a).cross(c - a).squaredNorm() < collapsed_below[f];
   }
 
   static void bounds_cb(const RTCBoundsFunctionArguments* args) {

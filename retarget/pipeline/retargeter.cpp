@@ -25,12 +25,12 @@ struct Retargeter::Impl {
   std::unique_ptr<CollisionDetector> detector; // target, all pairs, for the overlay
   std::unique_ptr<MethodRunner> runner;        // caches the optimiser / network across runs
 
-  Impl(const Character& s, const Motion& m, const Character& t) : source(s), target(t), motion(m) {}
+  Impl(const Character& s, const Character& t) : source(s), target(t) {}
 };
 
 Retargeter::Retargeter(const Character& source, const Motion& motion, const Character& target,
                        const ProgressFn& progress)
-    : impl_(std::make_unique<Impl>(source, motion, target)) {
+    : impl_(std::make_unique<Impl>(source, target)) {
   Impl& I = *impl_;
   motion.validate(source.skeleton);
   I.motion = read_without_collapsed_scales(source.skeleton, motion, source.source_path, I.warnings);
