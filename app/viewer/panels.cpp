@@ -322,6 +322,18 @@ void timeline(ViewerState& s) {
     p.set_playing(false);
     p.set_frame(f);
   }
+  if (!s.warnings.empty()) {
+    // Before the newest message: a later message would otherwise hide the file warnings.
+    ImGui::TextColored(ImVec4(0.6f, 0.4f, 0.0f, 1), "[%zu warning%s]", s.warnings.size(),
+                       s.warnings.size() == 1 ? "" : "s");
+    if (ImGui::IsItemHovered()) {
+      ImGui::BeginTooltip();
+      for (const std::string& w : s.warnings)
+        ImGui::TextUnformatted(w.c_str());
+      ImGui::EndTooltip();
+    }
+    if (!s.log.empty()) ImGui::SameLine();
+  }
   if (!s.log.empty()) {
     const Message& m = s.log.back();
     const ImVec4 col = m.kind == Message::Error     ? ImVec4(0.8f, 0.1f, 0.1f, 1)

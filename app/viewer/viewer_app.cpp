@@ -87,6 +87,9 @@ void ViewerState::note(Message::Kind kind, const std::string& text) {
     errors.push_back(text);
     had_error = true;
   }
+  if (kind == Message::Warning &&
+      std::find(warnings.begin(), warnings.end(), text) == warnings.end())
+    warnings.push_back(text);
   log.push_back({kind, text});
   while (log.size() > 40)
     log.pop_front();
@@ -97,6 +100,7 @@ void ViewerState::open(const OpenRequest& r) {
     if (!p->empty()) prefs.add_recent(*p);
   for (const auto& t : r.targets)
     prefs.add_recent(t);
+  warnings.clear();
   source_path = r.source;
   motion_path = r.motion;
   clip = r.clip;

@@ -10,6 +10,8 @@
 #include <chrono>
 #include <deque>
 #include <optional>
+#include <string>
+#include <vector>
 
 struct GLFWwindow;
 
@@ -54,7 +56,11 @@ struct ViewerState {
   int plot_target = 0;
   std::vector<std::string> dropped; ///< dropped or recent files waiting for "use as ..."
 
-  std::deque<Message> log;         ///< newest last, a few dozen kept
+  std::deque<Message> log; ///< newest last, a few dozen kept
+  /// The warnings about the shown files (a clip hiding a bone, a target's missing feet, ...),
+  /// each once, since the last open: the status line lists them on hover, so a later message
+  /// does not hide them.
+  std::vector<std::string> warnings;
   std::vector<std::string> errors; ///< shown in the error window until dismissed
   bool had_error = false;
   std::string pending_screenshot; ///< written after the next frame is drawn

@@ -1,7 +1,9 @@
 // Viewer logic without a window: playback (time, frames, stepping, looping) and the stored
-// viewer settings (JSON round trip, tolerance of hand-edited or broken files).
+// viewer settings (JSON round trip, tolerance of hand-edited or broken files); the status
+// line's list of file warnings.
 #include "app/viewer/playback.h"
 #include "app/viewer/prefs.h"
+#include "app/viewer/viewer_state.h"
 #include "engine/core/files.h"
 #include "tests/support.h"
 
@@ -98,4 +100,19 @@ TEST_CASE("broken viewer prefs give defaults with a warning", "[viewer]") {
   CHECK(odd.window_width == 1280); // a 10x10 window is refused
   CHECK(odd.recent == std::vector<std::string>{"/a"});
   CHECK(odd.overlays.labels);
+}
+
+TEST_CASE("the viewer keeps each file warning once, whatever messages follow", "[viewer]") {
+  tactile::viewer::ViewerState s; // no window: note() only fills the log and the lists
+  using tactile::viewer::Message;
+  s.note(Message::Warning, "clip 'clap' scales Hips to about 0");
+  s.note(Message::Info, "retargeted 1 target with copy in 3.9 s");
+  s.note(Message::Warning, "clip 'clap' scales Hips to about 0"); // a re-retarget says it again
+  s.note(Message::Warning, "slim: no foot contacts drawn on the target");
+  s.note(Message::Info, "retargeted 1 target with optimize in 9.1 s");
+  REQUIRE(s.warnings.size() == 2);
+  CHECK(s.warnings[0] == "clip 'clap' scales Hips to about 0");
+  CHECK(s.warnings[1] == "slim: no foot contacts drawn on the target");
+  CHECK(s.log.back().kind == Message::Info); // the status line's message, shown after them
+  CHECK(s.errors.empty());
 }
