@@ -6,6 +6,7 @@
 #include "retarget/canon/foot_ik.h"
 #include "retarget/canon/scale_animation.h"
 #include "retarget/contacts/correspondence.h"
+#include "retarget/contacts/reach_gate.h"
 #include "retarget/pipeline/method_runner.h"
 
 #include <chrono>
@@ -56,7 +57,13 @@ Retargeter::Retargeter(const Character& source, const Motion& motion, const Char
     if (target.has_mesh()) {
       report_progress(progress, 0.75, "vertex correspondence");
       I.correspondence = compute_correspondence(I.source_rig, I.target_rig, {}, sub(0.75, 0.95));
-      I.target_pairs = transfer_contacts(I.contacts, I.correspondence);
+      // Contacts out of reach for the target's proportions are not enforced (reach_gate.h).
+      ReachGateResult gate =
+          reachable_target_pairs(I.contacts, I.correspondence, I.target_rig, I.copy_poses);
+      I.target_pairs = std::move(gate.pairs);
+      const std::string w =
+          describe_dropped_contacts(gate, target.source_path, I.target_rig.height);
+      if (!w.empty()) I.warnings.push_back(w);
     }
   } else {
     // Foot contacts come from the skeleton alone; self-contacts need the source's mesh.

@@ -91,7 +91,8 @@ public:
   const ContactAnalysis& contacts() const;
   /// Source vertex -> target vertex (empty when the source has no mesh).
   const std::vector<uint32_t>& correspondence() const;
-  /// Per frame, the target vertex pairs that must touch.
+  /// Per frame, the target vertex pairs that must touch: the transferred contacts within reach
+  /// (retarget/contacts/reach_gate.h; the dropped ones are named in warnings()).
   const std::vector<std::vector<TargetPair>>& target_pairs() const;
   /// The source motion in the common frame.
   const std::vector<CanonPose>& source_poses() const;

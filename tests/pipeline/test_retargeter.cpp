@@ -1,10 +1,11 @@
 // The Retargeter on generated characters: identity retargets leave the motion unchanged for
 // every method, bad settings are refused, cancellation stops a run, and `optimize` pulls a hand
-// that copy pushes into a bulkier body back out.
+// that copy pushes into a bulkier body back out; a hidden bone and a contact out of reach.
 #include "engine/core/kinematics.h"
 #include "engine/generator/body_params.h"
 #include "engine/generator/character.h"
 #include "engine/humanoid/humanoid.h"
+#include "engine/io/io.h"
 #include "retarget/pipeline/retargeter.h"
 #include "tests/support.h"
 
@@ -198,4 +199,26 @@ TEST_CASE("a clip that scales the hips to 0 retargets like the clip without scal
     CHECK(b.metrics.foot_accuracy == a.metrics.foot_accuracy);
     CHECK(b.metrics.penetration == Approx(a.metrics.penetration));
   }
+}
+
+TEST_CASE("a contact out of reach for the target's proportions is not enforced", "[pipeline]") {
+  // The Quaternius Monk's huge gloved hands rest on its thighs; on the male base mesh the
+  // matching thigh point is about 40 cm below the hand. Enforcing it made optimize bend the
+  // whole body over (position error against copy 0.062, session 7's table).
+  REQUIRE_SHARED_DATA();
+  const Asset monk = load_asset(test::data_path("characters/quaternius_rpg_monk/Monk.gltf"));
+  const Asset male = load_asset(test::data_path("characters/male_base_mesh/male_base_mesh.glb"));
+  Retargeter rt(monk.character, select_clip(monk, "Idle"), male.character);
+  bool said = false;
+  for (const std::string& w : rt.warnings())
+    said |= w.find("LeftHand-LeftUpLeg") != std::string::npos &&
+            w.find("not enforced") != std::string::npos;
+  CHECK(said);
+  RetargetSettings s;
+  s.method = Method::Optimize;
+  s.iterations = 10;
+  const RetargetResult r = rt.run(s);
+  CHECK(r.metrics.foot_accuracy == 1.0);
+  CHECK(r.metrics.position_error < 2e-3); // against copy: the body stays upright
+  CHECK(r.metrics.contact_error > 0.15);  // the metric still counts the transferred pairs
 }
