@@ -24,10 +24,10 @@ void SettingsFlags::declare(ArgParser& p, bool with_method) {
       .option("--geodesic-strength", "S", "0..1: w = (1-S) + S w_geodesic", &geodesic_strength)
       .option("--iters", "N", "optimiser iterations per frame (optimize) / ESO steps", &iters)
       .option("--step", "A",
-              "optimiser step (Adam learning rate) / ESO alpha (default 0.003 optimize, 0.01 ESO)",
+              "optimiser step (Adam learning rate) / ESO alpha (default 0.003 optimize, 0.02 ESO)",
               &step)
       .option("--root-step", "S",
-              "the root velocity's step as a fraction of --step (default 0.003 optimize, 0.1 ESO)",
+              "the root velocity's step as a fraction of --step (default 0.003 optimize, 0.03 ESO)",
               &root_step)
       .option("--fps", "F", "output frame rate (default: the source's)", &fps)
       .option("--weights", "FILE", "trained network weights (default: bundled)", &weights);

@@ -59,7 +59,7 @@ void validate(const RetargetSettings& s) {
 }
 
 double default_step(Method m) {
-  return m == Method::Optimize ? 0.003 : 0.01;
+  return m == Method::Optimize ? 0.003 : 0.02;
 }
 
 double step_of(const RetargetSettings& s) {
@@ -67,7 +67,7 @@ double step_of(const RetargetSettings& s) {
 }
 
 double default_root_step(Method m) {
-  return m == Method::Optimize ? 0.003 : 0.1;
+  return m == Method::Optimize ? 0.003 : 0.03;
 }
 
 double root_step_of(const RetargetSettings& s) {

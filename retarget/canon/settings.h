@@ -56,19 +56,24 @@ Method parse_method(const std::string& name);
 /// The default step of a method: optimize 0.003 (Adam moves every joint by about the step per
 /// iteration, gradient or not; 0.01 moved joints the contacts did not need: position error
 /// 1.66x copy-ik against 1.42x at 0.003 on the 18 generated cases, root pull 1 and root step
-/// 0.1 then), ESO alpha 0.01.
+/// 0.1 then), ESO alpha 0.02 (with root step 0.03; measured 2026-12-20 with the shipped network,
+/// penetration / contact error / position error as a multiple of copy-ik's on the 18 generated
+/// cases, then the 6 shared cases' penetration and foot accuracy: alpha 0.01, root step 0.1:
+/// 0.254 / 0.0134 / 2.48x, 2.107 / 0.954; 0.02, 0.03: 0.230 / 0.0111 / 2.78x, 1.974 / 0.954;
+/// 0.02, 0.05: 0.222 / 0.0115 / 3.0x, 1.989 / 0.950; 0.015, 0.05: 0.239 / 0.0118 / 2.62x,
+/// 2.041 / 0.955).
 double default_step(Method m);
 /// The step a run uses: settings.step, or default_step(method) when it is 0.
 double step_of(const RetargetSettings& s);
-/// The default root-step fraction of a method: optimize 0.003, ESO 0.1. Adam moves the root by
+/// The default root-step fraction of a method: optimize 0.003, ESO 0.03. Adam moves the root by
 /// about step * fraction per iteration whatever its gradient, and E_j2j's pull on it is strong
 /// (lambda 1000) while the paper's root term only compares velocities, so a fast root shifted
 /// the whole body to reach contacts and kept the shift. Measured on the 18 generated cases with
 /// gamma 100 and the paper's root term (penetration / contact error / position error as a multiple
 /// of copy-ik's): optimize 0.1: 0.185 / 0.0123 / 1.62x; 0.05: 0.180 / 0.0105 / 1.48x; 0.03: 0.203
 /// / 0.0110 / 1.36x; 0.01: 0.167 / 0.0111 / 1.43x; 0.003: 0.198 / 0.0107 / 1.23x (at gamma 300,
-/// the default: 0.003 1.39x, 0.03 1.57x). ESO: 0.01
-/// doubled network+eso's position error (ESO's root correction undoes the network's drift).
+/// the default: 0.003 1.39x, 0.03 1.57x). ESO: 0.03 (default_step above); 0.01 at alpha
+/// 0.01 doubled network+eso's position error (ESO's root correction undoes the network's drift).
 double default_root_step(Method m);
 /// The root-step fraction a run uses: settings.root_step, or default_root_step(method).
 double root_step_of(const RetargetSettings& s);

@@ -105,7 +105,8 @@ struct EsoOptions {
   /// energy with pairs detected at that very iterate (each re-detection point and, after the
   /// last step, one more detection), as `optimize` does; off (and autograd steps): from the
   /// last iterate. Measured on the 18 generated cases (penetration / contact error / position
-  /// error): 0.2541 / 0.0134 / 1.38e-4 against 0.2658 / 0.0130 / 1.54e-4 off.
+  /// error; alpha 0.01 and root step 0.1 then): 0.2541 / 0.0134 / 1.38e-4 against 0.2658 /
+  /// 0.0130 / 1.54e-4 off.
   bool keep_best = true;
   /// E_full(t) and its gradient as one autograd node in plain loops (frame_energy.h) instead of
   /// ~50 small torch ops per step; the same values to float precision. Off: the op-based energy.

@@ -55,7 +55,7 @@ TEST_CASE("retarget writes the target motion and a report with the metric keys",
   CHECK(j["settings"]["method"] == "copy-ik");
   CHECK(j["settings"]["beta"].get<double>() == Approx(2.5));
   CHECK(j["settings"]["root_pull"].get<double>() == 0.0); // the paper's E_weak by default
-  CHECK(j["settings"]["root_step_used"].get<double>() == Approx(0.1)); // copy-ik: not optimize
+  CHECK(j["settings"]["root_step_used"].get<double>() == Approx(0.03)); // copy-ik: not optimize
   for (const char* k :
        {"penetration", "contact_error", "foot_accuracy", "position_error", "penetration_rate"})
     CHECK(j["metrics"].contains(k));

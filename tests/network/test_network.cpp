@@ -312,6 +312,7 @@ TEST_CASE("ESO decodes its best iterate by the true E_full(t)", "[network]") {
     st.method = Method::NetworkEso;
     st.iterations = 30;
     st.step = step;
+    st.root_step = 0.1; // the root moves at a tenth of alpha: it overshoots too
     EsoOptions last_o, best_o;
     last_o.keep_best = false;
     NetworkRetargeter last(w, s.srig, s.target, s.trig, nullptr, last_o),
