@@ -17,10 +17,11 @@ ReachGateResult reachable_target_pairs(const ContactAnalysis& a, const std::vect
                 std::to_string(n) + " contact frames");
   ReachGateResult r;
   r.pairs.resize(n);
-  const float limit = s.max_gap_share * target_rig.height;
   std::vector<Vec3> pos;
   for (int f = 0; f < n; ++f) {
     if (a.self[f].empty()) continue;
+    ++r.contact_frames;
+    bool dropped_here = false;
     canon_skin(target_rig, canon_fk(target_rig, copy_poses[f]), pos);
     for (const SelfContact& c : a.self[f]) {
       std::vector<TargetPair> p = transfer_pairs(c, corr);
@@ -34,8 +35,10 @@ ReachGateResult reachable_target_pairs(const ContactAnalysis& a, const std::vect
       }
       const float share = float(gap / double(p.size())) / target_rig.height;
       ++r.contacts;
-      if (s.max_gap_share > 0 && share * target_rig.height > limit) {
+      if (s.max_gap_share > 0 && share > s.max_gap_share) {
         ++r.dropped;
+        if (!dropped_here) ++r.dropped_frames;
+        dropped_here = true;
         r.min_dropped_gap = r.min_dropped_gap > 0 ? std::min(r.min_dropped_gap, share) : share;
         r.max_dropped_gap = std::max(r.max_dropped_gap, share);
         const std::string name = contact_name(c);
@@ -57,14 +60,15 @@ std::string describe_dropped_contacts(const ReachGateResult& r, const std::strin
   std::string names;
   for (const std::string& s : r.dropped_names)
     names += (names.empty() ? "" : ", ") + s;
-  char buf[256];
+  char buf[320];
   std::snprintf(buf, sizeof buf,
-                "%d of %d contact instances (%s) are %.0f-%.0f %% of its height apart in the "
-                "copy pose (%.3g-%.3g in file units): out of reach for its proportions, so not "
-                "enforced (the contact metric still counts them)",
-                r.dropped, r.contacts, names.c_str(), 100.0 * r.min_dropped_gap,
+                "%s %s %s %.0f-%.0f %% of its height apart in the copy pose (%.3g-%.3g in file "
+                "units) in %d of %d contact frames: out of reach for its proportions, not "
+                "enforced there (the contact metric still counts them)",
+                r.dropped_names.size() == 1 ? "contact" : "contacts", names.c_str(),
+                r.dropped_names.size() == 1 ? "is" : "are", 100.0 * r.min_dropped_gap,
                 100.0 * r.max_dropped_gap, r.min_dropped_gap * target_height,
-                r.max_dropped_gap * target_height);
+                r.max_dropped_gap * target_height, r.dropped_frames, r.contact_frames);
   return target_path + ": " + buf;
 }
 

@@ -28,6 +28,8 @@ struct ReachGateResult {
   std::vector<std::vector<TargetPair>> pairs; ///< per frame: the pairs of the kept contacts
   int dropped = 0;                            ///< (frame, contact) instances not enforced
   int contacts = 0;                           ///< (frame, contact) instances in all
+  int dropped_frames = 0;                     ///< frames with at least one contact not enforced
+  int contact_frames = 0;                     ///< frames with at least one contact
   float max_kept_gap = 0;    ///< largest mean copy-pose gap kept, share of the height
   float min_dropped_gap = 0; ///< smallest mean copy-pose gap dropped (0 when none)
   float max_dropped_gap = 0;

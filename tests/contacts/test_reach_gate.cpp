@@ -92,7 +92,10 @@ TEST_CASE("the reach gate drops contacts far apart in the copy pose and keeps ne
   CHECK(r.max_kept_gap == Approx((pos[hand] - pos[wrist]).norm() / rig.height).epsilon(1e-4));
   CHECK(r.min_dropped_gap == Approx((pos[hand] - pos[foot]).norm() / rig.height).epsilon(1e-4));
   const std::string sentence = describe_dropped_contacts(r, "t.glb", rig.height);
-  CHECK(sentence.find("t.glb: 2 of 3 contact instances") == 0);
+  CHECK(sentence.find("t.glb: contact " + r.dropped_names[0]) == 0);
+  CHECK(sentence.find("in 2 of 2 contact frames") != std::string::npos);
+  CHECK(r.dropped_frames == 2);
+  CHECK(r.contact_frames == 2);
   CHECK(sentence.find(r.dropped_names[0]) != std::string::npos);
   CHECK(sentence.find("not enforced") != std::string::npos);
 
