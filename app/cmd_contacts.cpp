@@ -1,5 +1,6 @@
 // tactile contacts: the self-contacts and foot contacts of a source motion (section 3.4), and
-// with a target their transfer through the vertex correspondence.
+// with a target their transfer through the vertex correspondence and which of them the
+// retargeter enforces (retarget/contacts/reach_gate.h).
 #include "app/cli.h"
 #include "engine/core/error.h"
 #include "engine/core/files.h"
@@ -10,6 +11,7 @@
 #include "retarget/contacts/bind_motion.h"
 #include "retarget/contacts/contact_analysis.h"
 #include "retarget/contacts/correspondence.h"
+#include "retarget/contacts/reach_gate.h"
 
 #include <cstdio>
 #include <map>
@@ -109,12 +111,19 @@ int run(int argc, char** argv) {
   const double split = tgt ? 0.85 : 1.0;
   ContactAnalysis a = analyze_contacts(src.character, srig, m, settings, progress(0, split));
   std::vector<uint32_t> corr;
+  std::optional<ReachGateResult> gate;
+  std::string dropped; // the warning about contacts out of reach
   if (tgt) {
     const HumanoidMap tmap = map_humanoid(tgt->character.skeleton, map_target);
     const CanonRig trig = build_canon_rig(tgt->character, tmap);
     corr = compute_correspondence(srig, trig, {}, progress(split, 1.0));
+    const auto copy =
+        copy_canon_poses(srig, trig, canon_poses_from_motion(src.character.skeleton, srig, m));
+    gate = reachable_target_pairs(a, corr, trig, copy);
+    dropped = describe_dropped_contacts(*gate, target, trig.height);
   }
   bar.finish();
+  if (!dropped.empty()) print_warnings({dropped});
 
   // Summary.
   std::printf("source  %s: %d vertices, %d triangles, height %.3f\n", source.c_str(),
@@ -165,6 +174,9 @@ int run(int argc, char** argv) {
           std::printf(" -> target");
           for (const auto& t : transfer_pairs(c, corr))
             std::printf(" %u-%u", t.a, t.b);
+          const size_t k = size_t(&c - a.self[f].data());
+          std::printf(" (%.1f %% of its height apart in the copy pose%s)",
+                      100.0 * gate->gap_share[f][k], gate->enforced[f][k] ? "" : ": not enforced");
         }
       }
       std::printf("\n");
@@ -173,6 +185,13 @@ int run(int argc, char** argv) {
   if (!json_out.empty()) {
     auto j = contacts_to_json(a, source, label, tgt ? &corr : nullptr, target,
                               tgt ? tgt->character.mesh.vertex_count() : 0);
+    if (gate)
+      for (int f = 0; f < a.frames(); ++f)
+        for (size_t k = 0; k < a.self[f].size(); ++k) {
+          auto& jc = j["per_frame"][size_t(f)]["contacts"][k];
+          jc["copy_gap_share"] = gate->gap_share[f][k];
+          jc["enforced"] = bool(gate->enforced[f][k]);
+        }
     write_file_atomic(json_out, j.dump(1));
     std::printf("wrote %s\n", json_out.c_str());
   }

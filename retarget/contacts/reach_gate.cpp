@@ -17,6 +17,8 @@ ReachGateResult reachable_target_pairs(const ContactAnalysis& a, const std::vect
                 std::to_string(n) + " contact frames");
   ReachGateResult r;
   r.pairs.resize(n);
+  r.gap_share.resize(n);
+  r.enforced.resize(n);
   std::vector<Vec3> pos;
   for (int f = 0; f < n; ++f) {
     if (a.self[f].empty()) continue;
@@ -25,6 +27,8 @@ ReachGateResult reachable_target_pairs(const ContactAnalysis& a, const std::vect
     canon_skin(target_rig, canon_fk(target_rig, copy_poses[f]), pos);
     for (const SelfContact& c : a.self[f]) {
       std::vector<TargetPair> p = transfer_pairs(c, corr);
+      r.gap_share[f].push_back(0.0f);
+      r.enforced[f].push_back(true);
       if (p.empty()) continue;
       double gap = 0;
       for (const TargetPair& q : p) {
@@ -34,9 +38,11 @@ ReachGateResult reachable_target_pairs(const ContactAnalysis& a, const std::vect
         gap += (pos[q.a] - pos[q.b]).norm();
       }
       const float share = float(gap / double(p.size())) / target_rig.height;
+      r.gap_share[f].back() = share;
       ++r.contacts;
       if (s.max_gap_share > 0 && share > s.max_gap_share) {
         ++r.dropped;
+        r.enforced[f].back() = false;
         if (!dropped_here) ++r.dropped_frames;
         dropped_here = true;
         r.min_dropped_gap = r.min_dropped_gap > 0 ? std::min(r.min_dropped_gap, share) : share;

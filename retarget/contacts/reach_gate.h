@@ -5,7 +5,9 @@
 // the whole body over, and E_j2j (a squared distance, lambda 1000) outweighs every other term.
 // A contact is not enforced in a frame when its transferred pairs are, on average, farther
 // apart in the copy pose (the source's rotations on the target) than a share of the target's
-// height; the contact metric still counts every transferred pair.
+// height; the contact metric still counts every transferred pair. The copy pose carries the
+// source's rotations only, as retargeting does: a contact the source makes by translating a
+// limb joint is judged without that translation.
 #pragma once
 
 #include "retarget/canon/canon_rig.h"
@@ -34,6 +36,10 @@ struct ReachGateResult {
   float min_dropped_gap = 0; ///< smallest mean copy-pose gap dropped (0 when none)
   float max_dropped_gap = 0;
   std::vector<std::string> dropped_names; ///< "LeftHand-LeftUpLeg", once each
+  /// Per frame, per contact of ContactAnalysis::self[f] (same order): the mean copy-pose gap of
+  /// its transferred pairs as a share of the height, and whether it is enforced.
+  std::vector<std::vector<float>> gap_share;
+  std::vector<std::vector<bool>> enforced;
 };
 
 /// The per-frame target pairs of `a` through `corr`, without the contacts that are out of reach

@@ -82,8 +82,57 @@ TEST_CASE("tactile contacts: frames, parts and transferred pairs in the JSON", "
     CHECK(cs[0]["target_pairs"].size() == 3);
     for (const auto& p : cs[0]["target_pairs"])
       CHECK(p[0].get<int>() < t.character.mesh.vertex_count());
+    // The hand reaches the chest by a joint translation, which retargeting (rotations) does
+    // not copy: in the copy pose the arm is still out, so the contact is out of reach.
+    CHECK(cs[0]["enforced"].is_boolean());
+    CHECK(cs[0]["copy_gap_share"].get<double>() > 0);
   }
   CHECK(j["per_frame"][0]["feet"]["left_heel"] == true);
+}
+
+TEST_CASE("tactile contacts says which transferred contacts are out of reach", "[contacts]") {
+  if (!have_binary()) TACTILE_SKIP("tactile binary not built: " + tactile_binary());
+  REQUIRE_SHARED_DATA();
+  TempDir dir;
+  const std::string out = dir.file("contacts.json");
+  std::string log;
+  const int rc = run_command(
+      tactile_binary() + " contacts --quiet --source '" +
+          data_path("characters/quaternius_rpg_monk/Monk.gltf") + "' --clip Idle --target '" +
+          data_path("characters/male_base_mesh/male_base_mesh.glb") + "' --json " + out,
+      &log);
+  INFO(log);
+  REQUIRE(rc == 0);
+  CHECK(log.find("LeftHand-LeftUpLeg, RightHand-RightUpLeg are") != std::string::npos);
+  CHECK(log.find("of its height apart in the copy pose: not enforced") != std::string::npos);
+  const auto j = nlohmann::json::parse(read_file_text(out));
+  const auto& c = j["per_frame"][0]["contacts"][0];
+  CHECK(c["enforced"] == false);
+  CHECK(c["copy_gap_share"].get<double>() > 0.15);
+}
+
+TEST_CASE("tactile contacts enforces the bundled contacts on the bundled targets", "[contacts]") {
+  if (!have_binary()) TACTILE_SKIP("tactile binary not built: " + tactile_binary());
+  TempDir dir;
+  const std::string out = dir.file("contacts.json");
+  std::string log;
+  const int rc = run_command(tactile_binary() + " contacts --quiet --brief --source '" +
+                                 source_path("assets/characters/average.glb") + "' --motion '" +
+                                 source_path("assets/motions/arms-crossed.glb") + "' --target '" +
+                                 source_path("assets/characters/bulky.glb") + "' --json " + out,
+                             &log);
+  INFO(log);
+  REQUIRE(rc == 0);
+  CHECK(log.find("not enforced") == std::string::npos);
+  const auto j = nlohmann::json::parse(read_file_text(out));
+  int contacts = 0;
+  for (const auto& f : j["per_frame"])
+    for (const auto& c : f["contacts"]) {
+      ++contacts;
+      CHECK(c["enforced"] == true);
+      CHECK(c["copy_gap_share"].get<double>() < 0.15);
+    }
+  CHECK(contacts > 0);
 }
 
 TEST_CASE("tactile metrics: identity result, and bad input", "[metrics]") {
