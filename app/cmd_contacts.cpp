@@ -165,7 +165,8 @@ int run(int argc, char** argv) {
     for (int f = 0; f < a.frames(); ++f) {
       if (a.self[f].empty()) continue;
       std::printf("frame %d:", f);
-      for (const auto& c : a.self[f]) {
+      for (size_t k = 0; k < a.self[f].size(); ++k) {
+        const SelfContact& c = a.self[f][k];
         std::printf("  %s%s gap %.4g pairs", contact_name(c).c_str(),
                     c.intersecting ? " (intersecting)" : "", c.gap);
         for (const auto& pr : c.pairs)
@@ -174,7 +175,6 @@ int run(int argc, char** argv) {
           std::printf(" -> target");
           for (const auto& t : transfer_pairs(c, corr))
             std::printf(" %u-%u", t.a, t.b);
-          const size_t k = size_t(&c - a.self[f].data());
           std::printf(" (%.1f %% of its height apart in the copy pose%s)",
                       100.0 * gate->gap_share[f][k], gate->enforced[f][k] ? "" : ": not enforced");
         }

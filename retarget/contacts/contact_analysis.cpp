@@ -41,14 +41,6 @@ ContactAnalysis analyze_contacts(const Character& source, const CanonRig& rig, c
   return a;
 }
 
-std::vector<std::vector<TargetPair>> transfer_contacts(const ContactAnalysis& a,
-                                                       const std::vector<uint32_t>& corr) {
-  std::vector<std::vector<TargetPair>> out(a.self.size());
-  for (size_t f = 0; f < a.self.size(); ++f)
-    out[f] = transfer_frame(a.self[f], corr);
-  return out;
-}
-
 nlohmann::json contacts_to_json(const ContactAnalysis& a, const std::string& source_path,
                                 const std::string& clip, const std::vector<uint32_t>* corr,
                                 const std::string& target_path, int target_vertices) {

@@ -54,10 +54,6 @@ ContactAnalysis analyze_contacts(const Character& source, const CanonRig& rig, c
                                  const ContactSettings& settings = {},
                                  const ProgressFn& progress = {});
 
-/// Target pairs per frame: transfer_frame() of every frame.
-std::vector<std::vector<TargetPair>> transfer_contacts(const ContactAnalysis& a,
-                                                       const std::vector<uint32_t>& corr);
-
 /// The JSON of the file comment. `corr` (may be null) adds the transferred pairs;
 /// `source_path`, `clip`, `target_path` are informational.
 nlohmann::json contacts_to_json(const ContactAnalysis& a, const std::string& source_path,
