@@ -118,13 +118,16 @@ void bench_network(const Options& o, Report& r) {
   r.add("network_eso_no_int_fps", fps_of(*net, no_int, eso_runs), "frames/s",
         "network+eso, N = 30, without E_int (no collision detection, contact vertices only)");
   // What ESO achieves: mean E_full(t) of the plain decode and after the N steps (each frame's
-  // own collision pairs), online frame by frame, for both step rules at the default alpha.
+  // own collision pairs), online frame by frame, for both step rules: Adam at the default
+  // alpha, plain gradient descent at 0.01 (at Adam's 0.1 its raw gradient steps contort the
+  // body within a few steps, and the detections of those poses take minutes).
   for (EsoSolver solver : {EsoSolver::Adam, EsoSolver::GradientDescent}) {
     EsoOptions eo;
     eo.solver = solver;
     NetworkRetargeter one(weights, rt.source_rig(), target, rt.target_rig(), nullptr, eo);
     RetargetSettings es = s;
     es.iterations = 30;
+    if (solver == EsoSolver::GradientDescent) es.step = 0.01;
     // One frame first: the geodesic table is built on the first detection, outside the figures.
     one.run(rt.source_poses(), std::vector<FrameInputs>(in.begin(), in.begin() + 1), motion.fps,
             es);

@@ -21,14 +21,22 @@ void SettingsFlags::declare(ArgParser& p, bool with_method) {
               "(0 = the paper's term)",
               &root_pull)
       .option("--geodesic", "on|off", "geodesic weights of Eq. 5 in E_int", &geodesic)
+      .option("--foot-anchor", "on|off",
+              "E_foot measures a planted foot's displacement from where it was planted (on, "
+              "default) or from the previous frame (off: the paper's Eq. 6)",
+              &foot_anchor)
       .option("--geodesic-strength", "S", "0..1: w = (1-S) + S w_geodesic", &geodesic_strength)
       .option("--iters", "N", "optimiser iterations per frame (optimize) / ESO steps", &iters)
       .option("--step", "A",
-              "optimiser step (Adam learning rate) / ESO alpha (default 0.003 optimize, 0.02 ESO)",
+              "optimiser step (Adam learning rate) / ESO alpha (default 0.003 optimize, 0.1 ESO)",
               &step)
       .option("--root-step", "S",
               "the root velocity's step as a fraction of --step (default 0.003 optimize, 0.03 ESO)",
               &root_step)
+      .option("--redetect", "N",
+              "E_int's colliding pairs re-detected every N optimiser iterations / ESO steps "
+              "(0: the method's default, 10)",
+              &redetect)
       .option("--fps", "F", "output frame rate (default: the source's)", &fps)
       .option("--weights", "FILE", "trained network weights (default: bundled)", &weights);
 }
@@ -53,15 +61,20 @@ RetargetSettings SettingsFlags::apply(RetargetSettings s) const {
   set(step, s.step);
   set(root_step, s.root_step);
   set(fps, s.fps);
-  if (!geodesic.empty()) {
-    if (geodesic == "on")
-      s.weights.geodesic = true;
-    else if (geodesic == "off")
-      s.weights.geodesic = false;
-    else
-      throw UsageError("--geodesic takes on or off, got '" + geodesic + "'");
-  }
+  auto on_off = [](const std::string& value, const char* flag, bool& out) {
+    if (value.empty()) return;
+    if (value != "on" && value != "off")
+      throw UsageError(std::string(flag) + " takes on or off, got '" + value + "'");
+    out = value == "on";
+  };
+  on_off(geodesic, "--geodesic", s.weights.geodesic);
+  on_off(foot_anchor, "--foot-anchor", s.weights.foot_anchor);
   if (iters != -1) s.iterations = iters;
+  if (redetect != INT_MIN) {
+    if (redetect < 0)
+      throw UsageError("--redetect must not be negative, got " + std::to_string(redetect));
+    s.redetect = redetect;
+  }
   if (!weights.empty()) s.network_weights = weights;
   try {
     validate(s);
@@ -103,6 +116,8 @@ void apply_setting(RetargetSettings& s, const std::string& kv) {
     number(f.root_pull);
   else if (key == "geodesic")
     f.geodesic = value;
+  else if (key == "foot_anchor")
+    f.foot_anchor = value;
   else if (key == "geodesic_strength")
     number(f.geodesic_strength);
   else if (key == "step")
@@ -115,6 +130,13 @@ void apply_setting(RetargetSettings& s, const std::string& kv) {
     double d;
     number(d);
     f.iters = int(d);
+  } else if (key == "redetect") {
+    double d;
+    number(d);
+    if (d != std::floor(d) || d < 0 || d > 1e6)
+      throw UsageError("setting redetect expects a whole number of steps (0: the default), got '" +
+                       value + "'");
+    f.redetect = int(d);
   } else
     throw UsageError("unknown setting '" + key + "' (" + kSettingKeys + ")");
   s = f.apply(s);
@@ -131,11 +153,14 @@ nlohmann::json settings_to_json(const RetargetSettings& s) {
           {"root_pull", s.weights.root_pull},
           {"geodesic", s.weights.geodesic},
           {"geodesic_strength", s.weights.geodesic_strength},
+          {"foot_anchor", s.weights.foot_anchor},
           {"iters", s.iterations},
           {"step", s.step},
           {"step_used", step_of(s)},
           {"root_step", s.root_step},
           {"root_step_used", root_step_of(s)},
+          {"redetect", s.redetect},
+          {"redetect_used", redetect_of(s)},
           {"fps", s.fps},
           {"weights", s.network_weights}};
 }

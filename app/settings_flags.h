@@ -8,6 +8,8 @@
 #include "retarget/canon/settings.h"
 
 #include <nlohmann/json.hpp>
+
+#include <climits>
 #include <string>
 
 namespace tactile::cli {
@@ -17,8 +19,9 @@ struct SettingsFlags {
   std::string method;
   double lambda = NAN, beta = NAN, gamma = NAN, omega = NAN, rho = NAN, sigma = NAN;
   double geodesic_strength = NAN, root_pull = NAN, step = NAN, root_step = NAN, fps = NAN;
-  std::string geodesic;
+  std::string geodesic, foot_anchor;
   int iters = -1;
+  int redetect = INT_MIN; ///< unset
   std::string weights;
 
   /// with_method: also --method (retarget, view); eval/render take --methods instead.
@@ -30,7 +33,7 @@ struct SettingsFlags {
 /// The keys apply_setting takes, for help texts and errors.
 inline constexpr const char* kSettingKeys =
     "method, lambda, beta, gamma, omega, rho, sigma, root_pull, geodesic (on/off), "
-    "geodesic_strength, iters, step, root_step, fps";
+    "geodesic_strength, foot_anchor (on/off), iters, step, root_step, redetect, fps";
 
 /// A `key=value` setting (the viewer's --set), one of kSettingKeys. Throws UsageError when
 /// unknown.

@@ -96,6 +96,9 @@ void method_section(ViewerState& s) {
   help("interpenetration term E_int");
   changed |= slider("gamma", st.weights.gamma, 0.0, 10000.0, true);
   help("foot-contact term E_foot");
+  changed |= ImGui::Checkbox("planted feet anchored", &st.weights.foot_anchor);
+  help("E_foot measures a planted foot's displacement from where it was planted (off: from the "
+       "previous frame, the paper's Eq. 6)");
   changed |= slider("omega", st.weights.omega, 0.0, 10000.0, true);
   help("end-effector velocity term E_ee");
   changed |= slider("rho", st.weights.rho, 0.0, 10000.0, true);
@@ -123,6 +126,13 @@ void method_section(ViewerState& s) {
       changed = true;
     }
     help("the root velocity's step as a fraction of the step");
+    int redetect = redetect_of(st);
+    if (ImGui::SliderInt("re-detect", &redetect, 1, 100, "every %d",
+                         ImGuiSliderFlags_Logarithmic)) {
+      st.redetect = std::max(1, redetect);
+      changed = true;
+    }
+    help("E_int's colliding pairs re-detected every N iterations / ESO steps");
   }
   if (st.method == Method::Network || st.method == Method::NetworkEso ||
       st.method == Method::NetworkIk) {

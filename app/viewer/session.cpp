@@ -327,8 +327,9 @@ void Session::do_live(const Job& job) {
     auto& poses = t.result->poses;
     const int f = job.frame;
     report(0.0, t.label + ": live frame " + std::to_string(f));
-    CanonPose pose = t.rt->solve_frame(job.settings, f, f > 0 ? &poses[size_t(f - 1)] : nullptr,
-                                       poses[size_t(f)]);
+    CanonPose pose =
+        t.rt->solve_frame(job.settings, f, f > 0 ? &poses[size_t(f - 1)] : nullptr,
+                          poses[size_t(f)], std::span<const CanonPose>(poses.data(), size_t(f)));
     poses[size_t(f)] = pose;
     const CanonRig& rig = t.rt->target_rig();
     p.poses.push_back(

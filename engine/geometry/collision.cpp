@@ -128,6 +128,12 @@ struct CollisionDetector::Impl {
   GroupFilter filter{1};
   bool filter_all = true;             // every pair allowed (fast path)
   std::vector<TrianglePair> excluded; // sorted: never tested nor reported
+  // Patch-level group test (when the filter is not `all` and groups are < 64): bit g of
+  // patch_groups[p] set when one of p's triangles is in group g; patch_partners[p] the groups
+  // allowed against any of them. Patches P, Q with no allowed pair (patch_partners[P] &
+  // patch_groups[Q] == 0: e.g. two patches of one bone) are skipped before any box test.
+  bool patch_prune = false;
+  std::vector<uint64_t> patch_groups, patch_partners;
 
   // Patches: triangles in patch order (order[k] = triangle index), patch p owning
   // order[patch_start[p] .. patch_start[p + 1]).
@@ -342,6 +348,31 @@ struct CollisionDetector::Impl {
     patch_box.assign(size_t(patch_count()), {});
   }
 
+  void build_patch_groups() {
+    patch_prune = false;
+    patch_groups.clear();
+    patch_partners.clear();
+    if (groups.empty() || filter_all || filter.groups() > 64) return;
+    std::vector<uint64_t> partners(size_t(filter.groups()), 0);
+    for (int a = 0; a < filter.groups(); ++a)
+      for (int b = 0; b < filter.groups(); ++b)
+        if (filter.allowed(a, b)) partners[size_t(a)] |= uint64_t(1) << b;
+    patch_groups.assign(size_t(patch_count()), 0);
+    patch_partners.assign(size_t(patch_count()), 0);
+    for (int p = 0; p < patch_count(); ++p)
+      for (uint32_t k = patch_start[p]; k < patch_start[p + 1]; ++k) {
+        const int g = groups[order[k]];
+        if (g < 0) continue;
+        patch_groups[size_t(p)] |= uint64_t(1) << g;
+        patch_partners[size_t(p)] |= partners[size_t(g)];
+      }
+    patch_prune = true;
+  }
+
+  bool patches_may_pair(uint32_t P, uint32_t Q) const {
+    return !patch_prune || (patch_partners[P] & patch_groups[Q]) != 0;
+  }
+
   void compute_boxes() {
     const float e = inflation;
     parallel_for(
@@ -433,6 +464,7 @@ struct CollisionDetector::Impl {
 
   void patch_pair(uint32_t P, uint32_t Q, Buffer& out) {
     ++out.stats.patch_pairs;
+    if (!patches_may_pair(P, Q)) return;
     const unsigned mp = overlap_mask(boxes[P], patch_box[Q].data());
     if (!mp) return;
     const unsigned mq = overlap_mask(boxes[Q], patch_box[P].data());
@@ -449,6 +481,7 @@ struct CollisionDetector::Impl {
   }
 
   void inside_patch(uint32_t P, Buffer& out) {
+    if (!patches_may_pair(P, P)) return;
     const uint64_t share = shared(P, P);
     const int n = int(patch_start[P + 1] - patch_start[P]);
     float b[6];
@@ -569,6 +602,7 @@ CollisionDetector::CollisionDetector(std::span<const Vec3> reference_positions,
     s.collapsed_below[f] = kCollapsedArea * kCollapsedArea * a.cross(b).squaredNorm();
   }
   s.build_patches(reference_positions);
+  s.build_patch_groups();
 
   RTCDevice device = shared_device();
   s.scene = rtcNewScene(device);
@@ -612,6 +646,7 @@ void CollisionDetector::set_filter(const GroupFilter& filter) {
                 " groups, triangles use group " + std::to_string(max_group));
   impl_->filter = filter;
   impl_->filter_all = false;
+  impl_->build_patch_groups();
 }
 
 void CollisionDetector::set_excluded_pairs(std::vector<TrianglePair> pairs) {

@@ -51,6 +51,8 @@ void validate(const RetargetSettings& s) {
   check("step", s.step);
   check("root step", s.root_step);
   check("fps", s.fps);
+  if (s.redetect < 0)
+    throw Error("redetect must not be negative (got " + std::to_string(s.redetect) + ")");
   if (!(w.sigma > 0)) throw Error("sigma must be positive");
   if (w.geodesic_strength > 1) throw Error("geodesic strength must be within 0..1");
   bool iterative = s.method == Method::Optimize || s.method == Method::NetworkEso;
@@ -59,7 +61,7 @@ void validate(const RetargetSettings& s) {
 }
 
 double default_step(Method m) {
-  return m == Method::Optimize ? 0.003 : 0.02;
+  return m == Method::Optimize ? 0.003 : 0.1;
 }
 
 double step_of(const RetargetSettings& s) {
@@ -72,6 +74,14 @@ double default_root_step(Method m) {
 
 double root_step_of(const RetargetSettings& s) {
   return s.root_step > 0 ? s.root_step : default_root_step(s.method);
+}
+
+int default_redetect(Method) {
+  return 10;
+}
+
+int redetect_of(const RetargetSettings& s) {
+  return s.redetect > 0 ? s.redetect : default_redetect(s.method);
 }
 
 } // namespace tactile

@@ -29,6 +29,10 @@ struct EnergyWeights {
   /// the term is ||h_B(t) - h_copy(t)||^2). The drift it removes is small once the root moves
   /// slowly (RetargetSettings::root_step); measured in README "Root pull and root step".
   double root_pull = 0.0;
+  /// E_foot's velocity term against where the foot was planted (FrameInputs::foot_anchor)
+  /// rather than against frame t-1 (the paper's Eq. 6): our extension, so a planted foot
+  /// cannot skate a millimetre per frame under a pull the per-frame velocity barely prices.
+  bool foot_anchor = true;
   double sigma = 0.5;             ///< cone distance field parameter of E_int
   bool geodesic = true;           ///< geodesic weights of Eq. 5 in E_int
   double geodesic_strength = 1.0; ///< 0..1: w = (1 - s) + s * w_geodesic
@@ -45,6 +49,9 @@ struct RetargetSettings {
   /// The root velocity's step as a fraction of `step` (metres per frame against radians or the
   /// code's unitless coordinates); 0 = the method's default (root_step_of()).
   double root_step = 0;
+  /// Collision pairs of E_int are detected on the current pose every this many optimiser
+  /// iterations / ESO steps and held in between; 0 = the method's default (redetect_of()).
+  int redetect = 0;
   double fps = 0;              ///< output frame rate; 0 = the source's
   std::string network_weights; ///< path of trained weights; empty = the bundled default
 };
@@ -56,12 +63,14 @@ Method parse_method(const std::string& name);
 /// The default step of a method: optimize 0.003 (Adam moves every joint by about the step per
 /// iteration, gradient or not; 0.01 moved joints the contacts did not need: position error
 /// 1.66x copy-ik against 1.42x at 0.003 on the 18 generated cases, root pull 1 and root step
-/// 0.1 then), ESO alpha 0.02 (with root step 0.03; measured 2026-12-20 with the shipped network,
-/// penetration / contact error / position error as a multiple of copy-ik's on the 18 generated
-/// cases, then the 6 shared cases' penetration and foot accuracy: alpha 0.01, root step 0.1:
-/// 0.254 / 0.0134 / 2.48x, 2.107 / 0.954; 0.02, 0.03: 0.230 / 0.0111 / 2.78x, 1.974 / 0.954;
-/// 0.02, 0.05: 0.222 / 0.0115 / 3.0x, 1.989 / 0.950; 0.015, 0.05: 0.239 / 0.0118 / 2.62x,
-/// 2.041 / 0.955).
+/// 0.1 then), ESO alpha 0.1 (with root step 0.03; measured 2026-12-20 with the shipped network
+/// and the feet's anchors, EnergyWeights::foot_anchor; penetration / contact error / position
+/// error as a multiple of copy-ik's on the 18 generated cases, then the 6 shared cases'
+/// penetration and foot accuracy: alpha 0.02: 0.233 / 0.0112 / 1.73x, 1.968 / 0.954; 0.03:
+/// 0.219 / 0.0107 / 1.74x, 1.911 / 0.962; 0.05: 0.215 / 0.0099 / 1.80x, 1.800 / 0.963; 0.1:
+/// 0.199 / 0.0089 / 1.77x, 1.677 / 0.961; 0.2: 0.190 / 0.0096 / 2.28x, 1.577 / 0.952. Without
+/// the anchors a planted foot crept under the contacts' pull and alpha stayed at 0.02:
+/// 0.230 / 0.0111 / 2.78x, 1.974 / 0.954).
 double default_step(Method m);
 /// The step a run uses: settings.step, or default_step(method) when it is 0.
 double step_of(const RetargetSettings& s);
@@ -72,11 +81,18 @@ double step_of(const RetargetSettings& s);
 /// gamma 100 and the paper's root term (penetration / contact error / position error as a multiple
 /// of copy-ik's): optimize 0.1: 0.185 / 0.0123 / 1.62x; 0.05: 0.180 / 0.0105 / 1.48x; 0.03: 0.203
 /// / 0.0110 / 1.36x; 0.01: 0.167 / 0.0111 / 1.43x; 0.003: 0.198 / 0.0107 / 1.23x (at gamma 300,
-/// the default: 0.003 1.39x, 0.03 1.57x). ESO: 0.03 (default_step above); 0.01 at alpha
-/// 0.01 doubled network+eso's position error (ESO's root correction undoes the network's drift).
+/// the default: 0.003 1.39x, 0.03 1.57x). ESO: 0.03 (default_step above; at alpha 0.1 with
+/// anchored feet 0.01: 0.198 / 0.0090 / 1.78x, 0.1: 0.203 / 0.0090 / 1.94x); 0.01 at alpha 0.01
+/// doubled network+eso's position error (ESO's root correction undoes the network's drift).
 double default_root_step(Method m);
 /// The root-step fraction a run uses: settings.root_step, or default_root_step(method).
 double root_step_of(const RetargetSettings& s);
+/// The default collision re-detection interval of a method, in iterations / ESO steps: 10
+/// (ESO every 5, alpha 0.02, anchored feet: 0.230 / 0.0123 / 1.68x, 1.972 / 0.955 against
+/// 0.233 / 0.0112 / 1.73x, 1.968 / 0.954 every 10, figures as for default_step).
+int default_redetect(Method m);
+/// The interval a run uses: settings.redetect, or default_redetect(method) when it is 0.
+int redetect_of(const RetargetSettings& s);
 /// Throws tactile::Error with a clear message on negative weights, zero iterations, NaN, etc.
 void validate(const RetargetSettings& s);
 

@@ -102,10 +102,14 @@ std::vector<CanonPose> MethodRunner::run(const RetargetSettings& settings, const
   case Method::Optimize: {
     FrameOptimizer& opt = I.get_optimizer(settings);
     const auto& sf = I.frames(in);
+    FootAnchors anchors;
     for (int t = 0; t < n; ++t) {
       const CanonPose* prev = t > 0 ? &out[t - 1] : nullptr;
       CanonPose warm = t > 0 ? warm_start_from(out[t - 1], sf[t - 1], sf[t]) : in.copy_poses[0];
-      out[t] = opt.solve(I.inputs(in, t, prev), warm);
+      FrameInputs fi = I.inputs(in, t, prev);
+      anchors.apply(fi, settings.weights.foot_anchor);
+      out[t] = opt.solve(fi, warm);
+      anchors.update(I.target_rig, fi, out[t]);
       if ((t & 3) == 0) report_progress(progress, double(t + 1) / n, "optimize");
     }
     break;
@@ -127,13 +131,21 @@ std::vector<CanonPose> MethodRunner::run(const RetargetSettings& settings, const
 }
 
 CanonPose MethodRunner::solve_frame(const RetargetSettings& settings, const MethodInputs& in, int t,
-                                    const CanonPose* previous, const CanonPose& warm) {
+                                    const CanonPose* previous, const CanonPose& warm,
+                                    std::span<const CanonPose> earlier) {
   Impl& I = *impl_;
   switch (settings.method) {
   case Method::Copy:
     return in.copy_poses[t];
-  case Method::Optimize:
-    return I.get_optimizer(settings).solve(I.inputs(in, t, previous), warm);
+  case Method::Optimize: {
+    // The feet's anchors from the frames before (as the run sets them).
+    FootAnchors anchors;
+    for (int f = 0; f < t && f < int(earlier.size()); ++f)
+      anchors.update(I.target_rig, I.inputs(in, f, nullptr), earlier[size_t(f)]);
+    FrameInputs fi = I.inputs(in, t, previous);
+    anchors.apply(fi, settings.weights.foot_anchor && int(earlier.size()) >= t);
+    return I.get_optimizer(settings).solve(fi, warm);
+  }
   default: {
     // Whole-clip methods (foot IK needs the runs around t): run up to t and take frame t.
     MethodInputs upto{in.source_poses, in.copy_poses, in.contacts, in.target_pairs,

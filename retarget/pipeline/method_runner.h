@@ -12,6 +12,7 @@
 #include "retarget/contacts/correspondence.h"
 
 #include <memory>
+#include <span>
 #include <vector>
 
 namespace tactile {
@@ -37,7 +38,8 @@ public:
   void set_fused_energy(bool on);
   /// One frame (see Retargeter::solve_frame).
   CanonPose solve_frame(const RetargetSettings& settings, const MethodInputs& in, int frame,
-                        const CanonPose* previous, const CanonPose& warm_start);
+                        const CanonPose* previous, const CanonPose& warm_start,
+                        std::span<const CanonPose> earlier = {});
 
 private:
   struct Impl;

@@ -160,12 +160,13 @@ RetargetResult Retargeter::run(const RetargetSettings& settings, const ProgressF
 }
 
 CanonPose Retargeter::solve_frame(const RetargetSettings& settings, int frame,
-                                  const CanonPose* previous, const CanonPose& warm_start) {
+                                  const CanonPose* previous, const CanonPose& warm_start,
+                                  std::span<const CanonPose> earlier) {
   validate(settings);
   Impl& I = *impl_;
   if (frame < 0 || frame >= I.motion.frames) throw Error("frame out of range");
   MethodInputs in{I.source_poses, I.copy_poses, I.contacts, I.target_pairs, I.motion.frames};
-  return I.runner->solve_frame(settings, in, frame, previous, warm_start);
+  return I.runner->solve_frame(settings, in, frame, previous, warm_start, earlier);
 }
 
 const Character& Retargeter::source() const {

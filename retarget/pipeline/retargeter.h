@@ -23,6 +23,7 @@
 #include "retarget/metrics/metrics.h"
 
 #include <memory>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -79,9 +80,11 @@ public:
 
   /// Re-solves one frame for the viewer's "live" mode: the result's pose at `frame` computed
   /// with `settings`, warm-started from `previous` (the result's frame - 1) when the method is
-  /// iterative. Cheap for copy; one optimiser solve for optimize.
+  /// iterative. Cheap for copy; one optimiser solve for optimize. `earlier`: the result's
+  /// frames before `frame`, from which the planted feet's anchors are set as in the run
+  /// (EnergyWeights::foot_anchor; empty: none, E_foot then compares with `previous` only).
   CanonPose solve_frame(const RetargetSettings& settings, int frame, const CanonPose* previous,
-                        const CanonPose& warm_start);
+                        const CanonPose& warm_start, std::span<const CanonPose> earlier = {});
 
   const Character& source() const;
   const Character& target() const;

@@ -446,17 +446,38 @@ Tensor e_int_raw(const Tensor& verts, const PenetrationPairs& pairs) {
   return ConeFieldFunction::apply(verts, &pairs, need_grad);
 }
 
-Tensor e_foot(const TorchRig& rig, const Tensor& pos, const Tensor& prev_pos, const Tensor& flags) {
+namespace {
+// The canonical indices of kFootCanonJoints, as an index tensor.
+const Tensor& foot_joint_index() {
   static const Tensor idx = [] {
     std::vector<int64_t> v;
     for (Canon c : kFootCanonJoints)
       v.push_back(ci(c));
     return index_tensor(v);
   }();
+  return idx;
+}
+} // namespace
+
+Tensor e_foot(const TorchRig& rig, const Tensor& pos, const Tensor& prev_pos, const Tensor& flags) {
+  const Tensor& idx = foot_joint_index();
   Tensor p = pos.index_select(1, idx);
   Tensor vel = p - prev_pos.index_select(1, idx);
   Tensor y = p.select(-1, 1) - rig.foot_level;
   return ((vel.pow(2).sum(-1) + y.pow(2)) * flags).sum(-1) / rig.height;
+}
+
+Tensor e_foot(const TorchRig& rig, const Tensor& pos, const Tensor& prev_pos,
+              const FrameConstants& k) {
+  if (!k.foot_anchored.defined()) return e_foot(rig, pos, prev_pos, k.foot_flags);
+  const Tensor& idx = foot_joint_index();
+  Tensor prev = prev_pos.index_select(1, idx);
+  Tensor a = k.foot_anchored.unsqueeze(-1);
+  Tensor from = prev + a * (k.foot_anchor - prev);
+  Tensor p = pos.index_select(1, idx);
+  Tensor vel = p - from;
+  Tensor y = p.select(-1, 1) - rig.foot_level;
+  return ((vel.pow(2).sum(-1) + y.pow(2)) * k.foot_flags).sum(-1) / rig.height;
 }
 
 Tensor e_weak_rotation(const TorchRig& rig, const Tensor& local_b, const Tensor& local_a) {
@@ -511,10 +532,14 @@ FrameConstants FrameConstants::build(const std::vector<const FrameInputs*>& inpu
   c.copy_hips = torch::empty({N, 3}, f32());
   c.ee_velocity = torch::empty({N, 4, 3}, f32());
   c.foot_flags = torch::empty({N, 4}, f32());
+  c.foot_anchored = torch::empty({N, 4}, f32());
+  c.foot_anchor = torch::empty({N, 4, 3}, f32());
   float* rv = c.root_velocity.data_ptr<float>();
   float* ch = c.copy_hips.data_ptr<float>();
   float* ee = c.ee_velocity.data_ptr<float>();
   float* ff = c.foot_flags.data_ptr<float>();
+  float* fa = c.foot_anchored.data_ptr<float>();
+  float* fp = c.foot_anchor.data_ptr<float>();
   for (int64_t n = 0; n < N; ++n) {
     const FrameInputs& in = *inputs[n];
     ref.push_back(in.source.reference);
@@ -525,8 +550,13 @@ FrameConstants FrameConstants::build(const std::vector<const FrameInputs*>& inpu
     for (int e = 0; e < 4; ++e)
       for (int j = 0; j < 3; ++j)
         ee[(n * 4 + e) * 3 + j] = in.source.ee_velocity[e][j];
-    for (int f = 0; f < 4; ++f)
+    for (int f = 0; f < 4; ++f) {
       ff[n * 4 + f] = in.foot_contact[f] ? 1.0f : 0.0f;
+      const bool anchored = in.foot_contact[f] && in.foot_anchored[f];
+      fa[n * 4 + f] = anchored ? 1.0f : 0.0f;
+      for (int j = 0; j < 3; ++j)
+        fp[(n * 4 + f) * 3 + j] = anchored ? in.foot_anchor[f][j] : 0.0f;
+    }
   }
   c.reference_rot = pose_rotations(ref);
   return c;

@@ -138,9 +138,15 @@ Tensor e_int(const TorchRig& rig, const Tensor& verts /* [N, S, 3] */,
 /// backward scales the saved gradient. The pairs are held fixed (piecewise constant).
 Tensor e_int_raw(const Tensor& verts /* [N, S, 3] */, const PenetrationPairs& pairs);
 
+struct FrameConstants;
+
 /// E_foot (Eq. 6): sum over the flagged kFootCanonJoints of (|g_t - g_{t-1}|^2 + y^2) / h_B, with
 /// y = g_t.y - ground - rest foot height (zero = contact). pos, prev_pos [N, 22, 3]; flags [N, 4].
 Tensor e_foot(const TorchRig& rig, const Tensor& pos, const Tensor& prev_pos, const Tensor& flags);
+/// The same with the frames' foot anchors (FrameConstants::foot_anchored, foot_anchor): an
+/// anchored joint's displacement is measured from its anchor instead of from prev_pos.
+Tensor e_foot(const TorchRig& rig, const Tensor& pos, const Tensor& prev_pos,
+              const FrameConstants& k);
 /// rho-less first half of E_weak (Eq. 8): sum over present joints of ||R_B - R_A||_F^2.
 /// local_b, local_a [N, 22, 3, 3].
 Tensor e_weak_rotation(const TorchRig& rig, const Tensor& local_b, const Tensor& local_a);
@@ -167,6 +173,8 @@ struct FrameConstants {
   Tensor copy_hips;     ///< [N, 3] the copy pose's hips h_copy(t) (EnergyWeights::root_pull)
   Tensor ee_velocity;   ///< [N, 4, 3]
   Tensor foot_flags;    ///< [N, 4] 0/1
+  Tensor foot_anchored; ///< [N, 4] 0/1 (FrameInputs::foot_anchored)
+  Tensor foot_anchor;   ///< [N, 4, 3] (FrameInputs::foot_anchor; zero where not anchored)
   static FrameConstants build(const std::vector<const FrameInputs*>& inputs);
 };
 /// The root velocity E_weak compares o_B with: o_A->B + pull (h_copy - prev_hips - o_A->B)

@@ -33,6 +33,12 @@ double seconds_since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
 }
 
+bool all_finite(const float* v, int n) {
+  for (int i = 0; i < n; ++i)
+    if (!std::isfinite(v[i])) return false;
+  return true;
+}
+
 bool any_foot(const FrameInputs& in) {
   return std::any_of(in.foot_contact.begin(), in.foot_contact.end(), [](bool b) { return b; });
 }
@@ -41,8 +47,15 @@ bool needs_table(const EnergyWeights& w) {
   return w.beta > 0 && w.geodesic && w.geodesic_strength > 0;
 }
 
+// Steps between collision detections: the options' override, else the settings' interval
+// (0: once per frame).
+int redetect_interval(int option, const RetargetSettings& s) {
+  const int n = option < 0 ? redetect_of(s) : option;
+  return n > 0 ? n : s.iterations;
+}
+
 void check_options(const EsoOptions& o) {
-  if (o.redetect_every < 0) throw Error("ESO redetect_every must not be negative");
+  if (o.redetect_every < -1) throw Error("ESO redetect_every must be -1, 0 or positive");
   if (o.threads < 0) throw Error("ESO threads must not be negative");
 }
 
@@ -70,12 +83,14 @@ struct NetworkRetargeter::Impl {
   Tensor previous;               // [1, kPreviousFeatures] normalised previous-output input
   Tensor prev_hips, prev_pos;    // [1, 3], [1, 22, 3] of frame t-1 (undefined at t = 0)
   CanonPose prev_source;
+  FootAnchors anchors; // where the output's feet were planted (E_foot, EnergyWeights::foot_anchor)
   int frame = 0;
 
   // Scratch of the active set.
   energy::ActiveSetBuilder active_builder;
   std::vector<TrianglePair> found;
   std::vector<float> weights;
+  std::vector<Vec3> posed; // the detached pose, every vertex
 
   Impl(const std::string& path, const CanonRig& srig, const Character& target, const CanonRig& trig,
        std::shared_ptr<const GeodesicTable> geo, const EsoOptions& o)
@@ -108,6 +123,7 @@ struct NetworkRetargeter::Impl {
     dec_state = model->initial_decoder_state(1);
     previous = Tensor();
     prev_hips = prev_pos = Tensor();
+    anchors.reset();
     frame = 0;
     started = true;
   }
@@ -127,10 +143,22 @@ struct NetworkRetargeter::Impl {
     torch::NoGradGuard ng;
     found.clear();
     if (w.beta > 0) {
+      // The detached pose skinned by the plain sparse LBS (canon_rig.h): the dense torch
+      // product of the energy's skinning costs ~20x more for every vertex.
       energy::CanonFk fk = energy::canon_fk(rig, local, hips);
-      Tensor all = energy::canon_skin(fk, energy::skin_rows_all(rig)).contiguous();
+      const Tensor rot = fk.rot.contiguous(), pos = fk.pos.contiguous();
+      const float *r = rot.data_ptr<float>(), *p = pos.data_ptr<float>();
+      CanonWorld world;
+      for (int c = 0; c < kCanonCount; ++c) {
+        world.rot[c] =
+            Quat(Eigen::Map<const Eigen::Matrix<float, 3, 3, Eigen::RowMajor>>(r + 9 * c));
+        world.pos[c] = Vec3(p[3 * c], p[3 * c + 1], p[3 * c + 2]);
+      }
+      canon_skin(target_rig, world, posed);
+      static_assert(sizeof(Vec3) == 3 * sizeof(float), "positions are read as packed floats");
       if (!table && needs_table(w)) table = std::make_shared<GeodesicTable>(mesh);
-      collisions->detect(all.data_ptr<float>(), w, table.get(), found, weights);
+      collisions->detect(reinterpret_cast<const float*>(posed.data()), w, table.get(), found,
+                         weights);
     } else {
       weights.clear();
     }
@@ -150,7 +178,7 @@ struct NetworkRetargeter::Impl {
     energy::CanonFk fk = energy::canon_fk(rig, local, hips);
     energy::Terms t;
     a.add_terms(rig, fk, t);
-    if (feet && w.gamma > 0) t.foot = energy::e_foot(rig, fk.pos, pprev, k.foot_flags);
+    if (feet && w.gamma > 0) t.foot = energy::e_foot(rig, fk.pos, pprev, k);
     if (w.rho > 0) t.weak_rotation = energy::e_weak_rotation(rig, local, k.reference_rot);
     t.weak_root = energy::e_weak_root(o, energy::weak_root_target(k, prev_hips, w.root_pull));
     if (w.omega > 0) t.ee = energy::e_ee(rig, fk.pos, pprev, k.ee_velocity);
@@ -163,6 +191,7 @@ struct NetworkRetargeter::Impl {
                 const Tensor& hips, energy::ActiveSet& act, Clock::time_point t0) {
     Clock::time_point td = Clock::now();
     act = detect(in, w, local, hips);
+    ++stats.detections;
     const double dt = seconds_since(td);
     stats.detect_seconds += dt;
     stats.forward_seconds -= dt;
@@ -190,7 +219,7 @@ struct NetworkRetargeter::Impl {
     const energy::FrameEnergyInputs fin(rig, &act, k, w, any_foot(in), prev_hips.contiguous(),
                                         prev_pos.contiguous());
     const float* ph = fin.prev_hips.data_ptr<float>();
-    const int every = options.redetect_every > 0 ? options.redetect_every : s.iterations;
+    const int every = redetect_interval(options.redetect_every, s);
     const float lr_z = float(step_of(s)), lr_d = float(step_of(s) * root_step_of(s));
     const bool adam = options.solver == EsoSolver::Adam;
     constexpr float b1 = 0.9f, b2 = 0.999f, eps = 1e-8f;
@@ -217,9 +246,26 @@ struct NetworkRetargeter::Impl {
       return redetect(n, in, w, torch::from_blob(local, {1, kCanonCount, 3, 3}, torch::kFloat32),
                       torch::tensor({{ph[0] + o[0], ph[1] + o[1], ph[2] + o[2]}}), act, t0);
     };
+    // The last iterate whose decoded pose is finite: a step that overflows (too large an alpha
+    // for the energy's scale, as plain gradient descent at Adam's alpha) ends the frame's steps
+    // there instead of handing NaN to the collision detector.
+    std::vector<float> finite_z = z;
+    float finite_d[3] = {0, 0, 0};
+    bool overflowed = false;
     for (int n = 0; n < s.iterations; ++n) {
       Clock::time_point t0 = Clock::now();
       kernel.forward(z.data(), d, local, o);
+      if (!all_finite(z.data(), Z) || !all_finite(local, kCanonCount * 9) || !all_finite(o, 3)) {
+        if (n == 0)
+          throw Error("network: the plain decode of frame " + std::to_string(frame) +
+                      " is not finite (corrupt weights or inputs)");
+        z = finite_z;
+        std::copy(finite_d, finite_d + 3, d);
+        overflowed = true;
+        break;
+      }
+      finite_z = z;
+      std::copy(d, d + 3, finite_d);
       const bool fresh = n % every == 0;
       if (fresh && !redetect_here(n, t0)) break;
       const double e = energy::frame_energy(fin, local, o, gl, go);
@@ -241,6 +287,14 @@ struct NetworkRetargeter::Impl {
       ++stats.steps;
     }
     kernel.forward(z.data(), d, local, o);
+    if (!overflowed &&
+        !(all_finite(z.data(), Z) && all_finite(local, kCanonCount * 9) && all_finite(o, 3))) {
+      z = finite_z; // the last step overflowed: its predecessor is the last iterate
+      std::copy(finite_d, finite_d + 3, d);
+      kernel.forward(z.data(), d, local, o);
+      overflowed = true;
+    }
+    stats.overflowed = overflowed;
     if (options.keep_best && !stats.skipped && stats.steps > 0) {
       Clock::time_point t0 = Clock::now();
       redetect_here(s.iterations, t0);
@@ -284,7 +338,7 @@ struct NetworkRetargeter::Impl {
       const bool feet = any_foot(in);
       z = z.clone().requires_grad_(true);
       d = torch::zeros({1, 3}).requires_grad_(true);
-      const int every = options.redetect_every > 0 ? options.redetect_every : s.iterations;
+      const int every = redetect_interval(options.redetect_every, s);
       std::vector<torch::optim::OptimizerParamGroup> groups;
       groups.emplace_back(std::vector<Tensor>{z},
                           std::make_unique<torch::optim::AdamOptions>(step_of(s)));
@@ -353,7 +407,10 @@ struct NetworkRetargeter::Impl {
       h = precomputed ? *precomputed : model->encode(source_feature(src), &enc_state).select(1, 0);
     }
     Tensor z;
-    CanonPose out = decode_frame(h, in, s, eso, &z);
+    FrameInputs anchored = in;
+    anchors.apply(anchored, s.weights.foot_anchor);
+    CanonPose out = decode_frame(h, anchored, s, eso, &z);
+    anchors.update(target_rig, anchored, out);
     if (eso && options.carry_encoder_state && !precomputed) {
       torch::NoGradGuard ng;
       enc_state.select(0, enc_state.size(0) - 1).copy_(z);

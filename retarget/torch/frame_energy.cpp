@@ -125,13 +125,17 @@ double frame_energy(const FrameEnergyInputs& in, const float* local, const float
   if (in.any_foot && w.gamma != 0) {
     const float* flags = k.foot_flags.data_ptr<float>();
     const float* level = rig.foot_level.data_ptr<float>();
+    const float* anchored = k.foot_anchored.data_ptr<float>();
+    const float* anchor = k.foot_anchor.data_ptr<float>();
     double sum = 0;
     for (int f = 0; f < 4; ++f) {
       if (flags[f] == 0) continue;
       const int c = ci(kFootCanonJoints[f]);
+      // Displacement from frame t-1, or from where the joint was planted (FootAnchors).
+      const float* from = anchored[f] != 0 ? anchor + f * 3 : pp + c * 3;
       float v[3];
       for (int i = 0; i < 3; ++i)
-        v[i] = P[c * 3 + i] - pp[c * 3 + i];
+        v[i] = P[c * 3 + i] - from[i];
       const float y = P[c * 3 + 1] - level[f];
       sum += flags[f] *
              (double(v[0]) * v[0] + double(v[1]) * v[1] + double(v[2]) * v[2] + double(y) * y);
@@ -235,8 +239,9 @@ Tensor fused_frame_energy(const FrameEnergyInputs& in, const Tensor& local,
   if (in.k->reference_rot.size(0) != 1 || in.prev_hips.numel() != 3 ||
       in.prev_pos.numel() != kJ * 3)
     throw Error("fused_frame_energy: one frame of constants expected");
-  for (const Tensor* c : {&in.prev_hips, &in.prev_pos, &in.k->reference_rot, &in.k->root_velocity,
-                          &in.k->ee_velocity, &in.k->foot_flags, &in.k->copy_hips})
+  for (const Tensor* c :
+       {&in.prev_hips, &in.prev_pos, &in.k->reference_rot, &in.k->root_velocity, &in.k->ee_velocity,
+        &in.k->foot_flags, &in.k->copy_hips, &in.k->foot_anchored, &in.k->foot_anchor})
     if (!c->is_contiguous() || c->scalar_type() != torch::kFloat32)
       throw Error("fused_frame_energy: constants must be contiguous float32");
   const bool need_grad =

@@ -45,4 +45,26 @@ CanonPose warm_start_previous(const CanonPose& previous_solution, const SourceFr
   return p;
 }
 
+void FootAnchors::apply(FrameInputs& in, bool enabled) const {
+  for (int f = 0; f < 4; ++f) {
+    in.foot_anchored[f] = enabled && in.foot_contact[f] && anchored_[f];
+    in.foot_anchor[f] = in.foot_anchored[f] ? anchor_[f] : Vec3::Zero();
+  }
+}
+
+void FootAnchors::update(const CanonRig& rig, const FrameInputs& in, const CanonPose& pose) {
+  CanonWorld w;
+  bool have_world = false;
+  for (int f = 0; f < 4; ++f) {
+    if (!in.foot_contact[f]) {
+      anchored_[f] = false;
+      continue;
+    }
+    if (anchored_[f]) continue;
+    if (!have_world) w = canon_fk(rig, pose), have_world = true;
+    anchor_[f] = w.pos[ci(kFootCanonJoints[f])];
+    anchored_[f] = true;
+  }
+}
+
 } // namespace tactile

@@ -50,11 +50,37 @@ struct FrameInputs {
   std::vector<std::pair<uint32_t, uint32_t>> contacts;
   /// Ground contact at t of kFootCanonJoints: left heel, left toe, right heel, right toe (E_foot).
   std::array<bool, 4> foot_contact{};
+  /// Where each foot joint was planted: its output position at the first frame of its current
+  /// ground contact (FootAnchors). When foot_anchored[f] (the joint is in contact at t and was at
+  /// t-1), E_foot's velocity term measures the joint's displacement from foot_anchor[f] instead
+  /// of from frame t-1, so a planted foot cannot creep a little every frame (EnergyWeights::
+  /// foot_anchor; off: the paper's per-frame velocity).
+  std::array<bool, 4> foot_anchored{};
+  std::array<Vec3, 4> foot_anchor{};
   /// The previous output frame (t-1), for the target's velocities (root, end effectors, feet).
   /// Null at t = 0: source.reference (the copy pose at t) then stands in for it, so velocities
   /// are measured from the copy pose (and the source's are zero at t = 0, see SourceFrame).
   /// Borrowed: must stay valid during the call that reads it.
   const CanonPose* previous = nullptr;
+};
+
+/// The planted positions of the foot joints along a motion retargeted frame by frame (online:
+/// from the outputs of frames < t). Per joint of kFootCanonJoints: the anchor is set at the
+/// first output frame of a ground contact and held while the contact lasts.
+class FootAnchors {
+public:
+  /// Forgets every anchor (a new clip).
+  void reset() { anchored_.fill(false); }
+  /// Fills in.foot_anchored / foot_anchor for frame t from the anchors of the frames before:
+  /// joints in contact at t with an anchor (cleared when `enabled` is false).
+  void apply(FrameInputs& in, bool enabled = true) const;
+  /// After frame t's output `pose` (on `rig`): sets the anchors of the joints whose contact
+  /// starts at t, drops those whose contact ended.
+  void update(const CanonRig& rig, const FrameInputs& in, const CanonPose& pose);
+
+private:
+  std::array<bool, 4> anchored_{};
+  std::array<Vec3, 4> anchor_{};
 };
 
 /// Each term of E_full(t) for one pose, unweighted, and the weighted total.

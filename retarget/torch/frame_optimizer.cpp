@@ -45,7 +45,7 @@ bool finite(const SourceFrame& s) {
 }
 
 void check_options(const FrameOptimizerOptions& o) {
-  if (o.redetect_every < 0) throw Error("redetect_every must not be negative");
+  if (o.redetect_every < -1) throw Error("redetect_every must be -1, 0 or positive");
   if (!(o.gradient_tolerance >= 0) || !std::isfinite(o.gradient_tolerance))
     throw Error("gradient_tolerance must be a non-negative number");
   if (o.threads < 0) throw Error("threads must not be negative");
@@ -235,8 +235,7 @@ struct FrameOptimizer::Impl {
     energy::CanonFk fk = energy::canon_fk(rig, local, hips);
     energy::Terms t;
     st.active.add_terms(rig, fk, t);
-    if (st.any_foot && w.gamma > 0)
-      t.foot = energy::e_foot(rig, fk.pos, st.prev_pos, st.k.foot_flags);
+    if (st.any_foot && w.gamma > 0) t.foot = energy::e_foot(rig, fk.pos, st.prev_pos, st.k);
     if (w.rho > 0) t.weak_rotation = energy::e_weak_rotation(rig, local, st.k.reference_rot);
     t.weak_root = energy::e_weak_root(hips - st.prev_hips,
                                       energy::weak_root_target(st.k, st.prev_hips, w.root_pull));
@@ -296,7 +295,9 @@ struct FrameOptimizer::Impl {
       return g < options.gradient_tolerance;
     };
     const int iters = settings.iterations;
-    const int every = options.redetect_every > 0 ? options.redetect_every : iters;
+    const int interval =
+        options.redetect_every < 0 ? redetect_of(settings) : options.redetect_every;
+    const int every = interval > 0 ? interval : iters;
 
     detect_now();
     Tensor e0 = evaluate_grad();
@@ -387,7 +388,7 @@ struct FrameOptimizer::Impl {
     b.penetration = val(t.penetration);
     // Terms skipped for zero weight are still reported.
     energy::CanonFk fk = energy::canon_fk(rig, local, hips);
-    b.foot = val(energy::e_foot(rig, fk.pos, st.prev_pos, st.k.foot_flags));
+    b.foot = val(energy::e_foot(rig, fk.pos, st.prev_pos, st.k));
     b.weak_rotation = val(energy::e_weak_rotation(rig, local, st.k.reference_rot));
     b.weak_root = val(t.weak_root);
     b.ee = val(energy::e_ee(rig, fk.pos, st.prev_pos, st.k.ee_velocity));

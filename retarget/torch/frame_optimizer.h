@@ -34,8 +34,9 @@ struct FrameOptimizerOptions {
   /// (strong-Wolfe line search, lr 1; `iterations` then bounds the energy evaluations, up to
   /// the few extra ones a line search may take to finish its step; `step` is unused).
   FrameSolver solver = FrameSolver::Adam;
-  /// Collision pairs are re-detected every this many iterations (>= 1); 0 = once per frame.
-  int redetect_every = 10;
+  /// Collision pairs are re-detected every this many iterations (>= 1); 0 = once per frame;
+  /// -1 (default) = the settings' interval, redetect_of(RetargetSettings).
+  int redetect_every = -1;
   /// Re-detect collisions on the last iterate and return the best of the warm start, the
   /// re-detection points and the last iterate by their true E_full (pairs detected at that
   /// pose), so a solve never returns a pose worse than its warm start. Costs one detection.

@@ -89,8 +89,9 @@ enum class EsoSolver { GradientDescent, Adam };
 /// Test-time tuning beyond RetargetSettings (iterations = N, step = alpha, weights).
 struct EsoOptions {
   EsoSolver solver = EsoSolver::Adam;
-  /// Collision pairs are re-detected every this many ESO steps (>= 1); 0 = once per frame.
-  int redetect_every = 10;
+  /// Collision pairs are re-detected every this many ESO steps (>= 1); 0 = once per frame;
+  /// -1 (default) = the settings' interval, redetect_of(RetargetSettings).
+  int redetect_every = -1;
   /// Keep the ESO-updated h_enc(t) as the encoder's state for frame t+1 (the paper leaves it
   /// open); off: the encoder runs on the source alone and only the decoded frame changes.
   /// On, measured on the 18 generated cases (penetration / contact error / position error):
@@ -129,6 +130,8 @@ struct EsoFrameStats {
   double energy_start = 0;     ///< E_full(t) of the plain decode (pairs of the first detection)
   double energy_end = 0;       ///< E_full(t) after the last step (pairs of the last detection)
   int colliding_pairs = 0;     ///< pairs of the last detection
+  int detections = 0;          ///< collision detections (RetargetSettings::redetect apart)
+  bool overflowed = false;     ///< a step gave a non-finite pose: the steps stopped before it
   int skinned_vertices = 0;    ///< differentiable skinning subset of the last detection
   double detect_seconds = 0;   ///< collision detection and active-set building
   double forward_seconds = 0;  ///< decoder steps, FK, skinning and E_full of the ESO steps

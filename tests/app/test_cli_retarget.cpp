@@ -56,6 +56,7 @@ TEST_CASE("retarget writes the target motion and a report with the metric keys",
   CHECK(j["settings"]["beta"].get<double>() == Approx(2.5));
   CHECK(j["settings"]["root_pull"].get<double>() == 0.0); // the paper's E_weak by default
   CHECK(j["settings"]["root_step_used"].get<double>() == Approx(0.03)); // copy-ik: not optimize
+  CHECK(j["settings"]["redetect_used"].get<int>() == 10);
   for (const char* k :
        {"penetration", "contact_error", "foot_accuracy", "position_error", "penetration_rate"})
     CHECK(j["metrics"].contains(k));
@@ -77,10 +78,14 @@ TEST_CASE("retarget with optimize writes a BVH", "[app]") {
   TempDir dir;
   const std::string out = dir.file("run.bvh");
   std::string log;
-  const int rc = run_command(tactile_cmd(retarget_args("optimize", out) + " --iters 3"), &log);
+  const int rc =
+      run_command(tactile_cmd(retarget_args("optimize", out) +
+                              " --iters 3 --redetect 2 --report '" + dir.file("run.json") + "'"),
+                  &log);
   INFO(log);
   REQUIRE(rc == 0);
   CHECK(log.find("optimize") != std::string::npos);
+  CHECK(read_json(dir.file("run.json"))["settings"]["redetect_used"].get<int>() == 2);
   std::string info;
   REQUIRE(run_command(tactile_cmd("info --json '" + out + "' 2>/dev/null"), &info) == 0);
   CHECK(nlohmann::json::parse(info)["clips"][0]["frames"].get<int>() > 10);
@@ -93,9 +98,10 @@ TEST_CASE("retarget refuses bad settings and outputs without leaving a file", "[
   struct Bad {
     std::string extra, says;
   };
-  for (const Bad& b : {Bad{"--beta -1", "beta"}, Bad{"--iters 0", "iterations"},
-                       Bad{"--sigma nan", "sigma"}, Bad{"--geodesic maybe", "geodesic"},
-                       Bad{"--root-step -0.1", "root step"}, Bad{"--root-pull 2", "root pull"}}) {
+  for (const Bad& b :
+       {Bad{"--beta -1", "beta"}, Bad{"--iters 0", "iterations"}, Bad{"--sigma nan", "sigma"},
+        Bad{"--geodesic maybe", "geodesic"}, Bad{"--root-step -0.1", "root step"},
+        Bad{"--root-pull 2", "root pull"}, Bad{"--redetect -3", "redetect"}}) {
     std::string log;
     const int rc = run_command(tactile_cmd(retarget_args("optimize", out) + " " + b.extra), &log);
     INFO(b.extra << ": " << log);

@@ -74,6 +74,15 @@ double angle_between(const Quat& a, const Quat& b) {
   return a.angularDistance(b);
 }
 
+// The scene's inputs with a forced contact at frame t: the two hands must touch (they are
+// about 1.5 m apart).
+std::vector<FrameInputs> inputs_with_hands_touching(const Scene& s, int t) {
+  auto in = s.inputs();
+  uint32_t lh = box_vertex(side_box(0, kBoxHand), 0), rh = box_vertex(side_box(1, kBoxHand), 0);
+  in[size_t(t)].contacts = {{lh, rh}, {lh + 1, rh + 1}};
+  return in;
+}
+
 } // namespace
 
 TEST_CASE("geometry code is invariant to vertex order and count", "[network]") {
@@ -255,11 +264,8 @@ TEST_CASE("ESO lowers E_full(t) on a frame with a forced contact", "[network]") 
   const std::string w = dir.file("net.bin");
   write_initial_network(w, small_arch(), 9);
   Scene s;
-  auto in = s.inputs();
   const int t = 6;
-  // Force a contact: the two hands must touch (they are about 1.5 m apart).
-  uint32_t lh = box_vertex(side_box(0, kBoxHand), 0), rh = box_vertex(side_box(1, kBoxHand), 0);
-  in[t].contacts = {{lh, rh}, {lh + 1, rh + 1}};
+  auto in = inputs_with_hands_touching(s, t);
   RetargetSettings st;
   st.method = Method::NetworkEso;
   st.iterations = 30;
@@ -295,16 +301,41 @@ TEST_CASE("ESO lowers E_full(t) on a frame with a forced contact", "[network]") 
   CHECK(ea.total == Approx(es.energy_start).epsilon(1e-3));
 }
 
+TEST_CASE("ESO re-detects collisions at the settings' interval", "[network]") {
+  const std::string w = default_network_weights();
+  Scene s;
+  const int t = 6;
+  auto in = inputs_with_hands_touching(s, t);
+  // Steps 0, n, 2n, ... below 30, and one more on the last iterate (keep_best).
+  for (auto [redetect, detections] : {std::pair{0, 4}, {10, 4}, {5, 7}, {1, 31}, {30, 2}}) {
+    RetargetSettings st;
+    st.method = Method::NetworkEso;
+    st.iterations = 30;
+    st.redetect = redetect;
+    REQUIRE(redetect_of(st) == (redetect ? redetect : 10));
+    NetworkRetargeter eso(w, s.srig, s.target, s.trig);
+    eso.reset(30.0f);
+    for (int f = 0; f < t; ++f)
+      eso.step(s.poses[f], in[f], st, false);
+    eso.step(s.poses[t], in[t], st, true);
+    INFO("redetect " << redetect);
+    CHECK(eso.last_eso_stats().steps == 30);
+    CHECK(eso.last_eso_stats().detections == detections);
+  }
+  RetargetSettings bad;
+  bad.method = Method::NetworkEso;
+  bad.redetect = -1;
+  CHECK_THROWS_WITH(validate(bad), Catch::Contains("redetect"));
+}
+
 TEST_CASE("ESO decodes its best iterate by the true E_full(t)", "[network]") {
   // Steps so large that Adam overshoots: the last iterate is worse than an earlier one.
   // keep_best (default) decodes the iterate of lowest true energy (pairs detected at it), so
   // ESO never ends above where it started, nor above its last iterate. The bundled network
   // (an untrained one barely moves: its heads start near zero).
   Scene s;
-  auto in = s.inputs();
   const int t = 6;
-  uint32_t lh = box_vertex(side_box(0, kBoxHand), 0), rh = box_vertex(side_box(1, kBoxHand), 0);
-  in[t].contacts = {{lh, rh}, {lh + 1, rh + 1}};
+  auto in = inputs_with_hands_touching(s, t);
   const std::string w = default_network_weights();
   int overshoots = 0;
   for (double step : {0.3, 1.0, 3.0, 10.0, 30.0}) {
@@ -342,6 +373,32 @@ TEST_CASE("ESO decodes its best iterate by the true E_full(t)", "[network]") {
     overshoots += e_best < 0.9 * e_last ? 1 : 0;
   }
   CHECK(overshoots > 0); // the case the option is for occurred
+}
+
+TEST_CASE("ESO stops before a step that overflows and keeps a finite pose", "[network]") {
+  // Plain gradient descent (Eq. 10-11) with an alpha far beyond the energy's scale: the code
+  // overflows within a few steps. The steps stop at the last finite iterate.
+  Scene s;
+  const int t = 6;
+  auto in = inputs_with_hands_touching(s, t);
+  EsoOptions o;
+  o.solver = EsoSolver::GradientDescent;
+  RetargetSettings st;
+  st.method = Method::NetworkEso;
+  st.step = 1e30;
+  NetworkRetargeter net(default_network_weights(), s.srig, s.target, s.trig, nullptr, o);
+  net.reset(30.0f);
+  for (int f = 0; f < t; ++f)
+    net.step(s.poses[f], in[f], st, false);
+  const CanonPose p = net.step(s.poses[t], in[t], st, true);
+  const EsoFrameStats& es = net.last_eso_stats();
+  CHECK(es.overflowed);
+  CHECK(es.steps < st.iterations);
+  CHECK(std::isfinite(es.energy_end));
+  CHECK(es.energy_end <= es.energy_start * (1 + 1e-4));
+  CHECK(p.hips.allFinite());
+  for (const Quat& q : p.local)
+    CHECK(q.coeffs().allFinite());
 }
 
 TEST_CASE("network refuses bad input", "[network]") {

@@ -7,10 +7,12 @@
 #include "engine/humanoid/humanoid.h"
 #include "engine/io/io.h"
 #include "retarget/pipeline/retargeter.h"
+#include "retarget/torch/frame_inputs.h"
 #include "tests/support.h"
 
 #include <catch2/catch.hpp>
 
+#include <array>
 #include <cmath>
 #include <map>
 
@@ -221,4 +223,43 @@ TEST_CASE("a contact out of reach for the target's proportions is not enforced",
   CHECK(r.metrics.foot_accuracy == 1.0);
   CHECK(r.metrics.position_error < 2e-3); // against copy: the body stays upright
   CHECK(r.metrics.contact_error > 0.15);  // the metric still counts the transferred pairs
+}
+
+TEST_CASE("a planted foot stays where it was planted", "[pipeline]") {
+  // hands-on-hips onto the slim character with network+eso: the hands' pull (lambda 1000) moved
+  // the whole body ~0.2 mm per ESO step and the paper's E_foot (velocity against frame t-1)
+  // priced a creep of 1.6 mm per frame at nearly nothing: the planted feet slid 6.5 cm over the
+  // contact (foot accuracy still 1.0: too slow for the detector). With the feet's anchors
+  // (EnergyWeights::foot_anchor) the displacement is measured from where each foot was planted.
+  const Asset src = load_asset(test::source_path("assets/motions/hands-on-hips.glb"));
+  const Asset slim = load_asset(test::source_path("assets/characters/slim.glb"));
+  Retargeter rt(src.character, select_clip(src, ""), slim.character);
+  const CanonRig& rig = rt.target_rig();
+  const auto& flags = rt.contacts().feet.flags;
+  // Largest horizontal distance of a foot joint from where its ground contact began.
+  auto largest_slide = [&](const RetargetResult& r) {
+    float worst = 0;
+    std::array<Vec3, 4> start{};
+    for (size_t t = 0; t < r.poses.size(); ++t) {
+      const CanonWorld w = canon_fk(rig, r.poses[t]);
+      for (int f = 0; f < 4; ++f) {
+        if (!flags[t][f]) continue;
+        const Vec3 p = w.pos[ci(kFootCanonJoints[f])];
+        if (t == 0 || !flags[t - 1][f]) start[f] = p;
+        const Vec3 d = p - start[f];
+        worst = std::max(worst, std::hypot(d.x(), d.z()));
+      }
+    }
+    return worst;
+  };
+  RetargetSettings s;
+  s.method = Method::NetworkEso;
+  const RetargetResult anchored = rt.run(s);
+  s.weights.foot_anchor = false;
+  const RetargetResult paper = rt.run(s);
+  const float a = largest_slide(anchored), p = largest_slide(paper);
+  INFO("largest slide of a planted foot: anchored " << a << " m, paper's E_foot " << p << " m");
+  CHECK(a < 0.01f);
+  CHECK(p > 0.03f);
+  CHECK(anchored.metrics.foot_accuracy == 1.0);
 }

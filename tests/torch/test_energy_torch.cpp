@@ -5,6 +5,7 @@
 #include "engine/geometry/collision.h"
 #include "retarget/canon/canon_rig.h"
 #include "retarget/torch/energy_torch.h"
+#include "retarget/torch/frame_inputs.h"
 #include "tests/support.h"
 #include "tests/torch/synthetic.h"
 
@@ -174,6 +175,59 @@ TEST_CASE("each energy term matches a hand-computed value", "[torch]") {
     CHECK(en::e_foot(tr, b.pos, a.pos, flags).item<float>() == Approx(2 * 0.06 / h).epsilon(1e-4));
     CHECK(en::e_foot(tr, a.pos, a.pos, flags).item<float>() == Approx(0).margin(1e-10));
     CHECK(en::e_foot(tr, b.pos, a.pos, torch::zeros({1, 4})).item<float>() == 0.0f);
+  }
+
+  SECTION("E_foot with anchors: a planted joint's displacement from where it was planted") {
+    CanonPose rest;
+    rest.hips = rig.rest_pos[ci(Canon::Hips)];
+    CanonPose up = rest;
+    up.hips += Vec3(0, 0.1f, 0.2f);
+    en::CanonFk b = en::canon_fk(tr, en::pose_rotations({up}), en::pose_hips({up}));
+    FrameInputs in;
+    in.foot_contact = {true, false, false, true};
+    in.foot_anchored = {true, true, false, false}; // the left toe's anchor: no contact, unused
+    in.foot_anchor[0] = rig.rest_pos[ci(Canon::LeftFoot)];
+    in.foot_anchor[1] = Vec3(5, 5, 5);
+    const en::FrameConstants k = en::FrameConstants::build({&in});
+    // Left heel: |v|^2 = 0.05 from its anchor, y^2 = 0.01; right toe: no motion from t-1 (the
+    // previous frame is the pose itself), y^2 = 0.01.
+    CHECK(en::e_foot(tr, b.pos, b.pos, k).item<float>() == Approx((0.06 + 0.01) / h).epsilon(1e-4));
+    CHECK(en::e_foot(tr, b.pos, b.pos, k.foot_flags).item<float>() ==
+          Approx(2 * 0.01 / h).epsilon(1e-4));
+  }
+
+  SECTION("FootAnchors: set at the first contact frame, held, dropped when the contact ends") {
+    CanonPose p0, p1, p2;
+    p0.hips = rig.rest_pos[ci(Canon::Hips)];
+    p1 = p0;
+    p1.hips += Vec3(0.01f, 0, 0.02f); // the planted foot crept 2.2 cm
+    p2 = p1;
+    p2.hips += Vec3(0.01f, 0, 0.02f);
+    const Vec3 foot0 = canon_fk(rig, p0).pos[ci(Canon::LeftFoot)];
+    FootAnchors anchors;
+    FrameInputs f0, f1, f2, f3;
+    f0.foot_contact = {true, false, false, false};
+    f1.foot_contact = f2.foot_contact = f0.foot_contact;
+    anchors.apply(f0);
+    CHECK_FALSE(f0.foot_anchored[0]); // no output frame before: nothing planted yet
+    anchors.update(rig, f0, p0);
+    anchors.apply(f1);
+    REQUIRE(f1.foot_anchored[0]);
+    CHECK_FALSE(f1.foot_anchored[1]);
+    CHECK((f1.foot_anchor[0] - foot0).norm() < 1e-6f);
+    anchors.update(rig, f1, p1); // held: not moved to where frame 1 put the foot
+    anchors.apply(f2);
+    CHECK((f2.foot_anchor[0] - foot0).norm() < 1e-6f);
+    FrameInputs off = f2;
+    anchors.apply(off, false);
+    CHECK_FALSE(off.foot_anchored[0]); // EnergyWeights::foot_anchor off
+    anchors.update(rig, f3, p2);       // contact over
+    FrameInputs f4 = f0;
+    anchors.apply(f4);
+    CHECK_FALSE(f4.foot_anchored[0]);
+    anchors.update(rig, f4, p2); // a new contact plants the foot where it is now
+    anchors.apply(f1);
+    CHECK((f1.foot_anchor[0] - canon_fk(rig, p2).pos[ci(Canon::LeftFoot)]).norm() < 1e-6f);
   }
 
   SECTION("E_weak: Frobenius rotation distance and root velocity") {

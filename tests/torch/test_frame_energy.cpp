@@ -44,6 +44,11 @@ struct Scene {
     for (auto& e : in.source.ee_velocity)
       e = Vec3(0.004f, -0.002f, 0.003f);
     in.foot_contact = {true, true, true, false};
+    // Left heel and right heel planted a few cm away (FootAnchors); the right toe's anchor is
+    // ignored (no contact), the left toe compares with the previous frame.
+    in.foot_anchored = {true, false, true, true};
+    for (int f = 0; f < 4; ++f)
+      in.foot_anchor[f] = rig.rest_pos[ci(kFootCanonJoints[f])] + Vec3(0.03f, 0.01f, -0.02f * f);
     k = en::FrameConstants::build({&in});
 
     warm_rot = en::pose_rotations({warm});
@@ -73,7 +78,7 @@ struct Scene {
     en::CanonFk fk = en::canon_fk(tr, local, prev_hips + o);
     en::Terms t;
     active.add_terms(tr, fk, t);
-    if (w.gamma > 0) t.foot = en::e_foot(tr, fk.pos, prev_pos, k.foot_flags);
+    if (w.gamma > 0) t.foot = en::e_foot(tr, fk.pos, prev_pos, k);
     if (w.rho > 0) t.weak_rotation = en::e_weak_rotation(tr, local, k.reference_rot);
     t.weak_root = en::e_weak_root(o, en::weak_root_target(k, prev_hips, w.root_pull));
     if (w.omega > 0) t.ee = en::e_ee(tr, fk.pos, prev_pos, k.ee_velocity);

@@ -143,6 +143,21 @@ TEST_CASE("optimize lowers E_full and E_int on a penetrating frame", "[torch]") 
     CHECK(opt.last_stats().skinned_vertices > 0);
     CHECK(opt.last_stats().skinned_vertices < f.c.mesh.vertex_count());
   }
+  // The settings' re-detection interval (0: the default, 10): steps 0, n, 2n, ... plus the
+  // final verification, fewer if the solve stops early.
+  int detections[3] = {};
+  const int intervals[3] = {0, 10, 4};
+  for (int k = 0; k < 3; ++k) {
+    s.redetect = intervals[k];
+    FrameOptimizer opt(f.c, f.rig, f.rig, s, {}, f.table);
+    opt.solve(in, frames[0].reference);
+    detections[k] = opt.last_stats().detections;
+    INFO("redetect " << intervals[k] << ": " << opt.last_stats().iterations << " iterations");
+    const int every = intervals[k] ? intervals[k] : 10;
+    CHECK(detections[k] <= (s.iterations + every - 1) / every + 1);
+  }
+  CHECK(detections[0] == detections[1]);
+  CHECK(detections[2] > detections[1]);
 }
 
 TEST_CASE("frame optimizer refuses bad settings and inputs", "[torch]") {
