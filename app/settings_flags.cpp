@@ -18,7 +18,7 @@ void SettingsFlags::declare(ArgParser& p, bool with_method) {
       .option("--sigma", "X", "cone distance field parameter of E_int", &sigma)
       .option("--root-pull", "K",
               "0..1: E_weak's root velocity target pulled back to the copy's root path "
-              "(0 = the paper's term)",
+              "(default 1; 0 = the paper's term)",
               &root_pull)
       .option("--geodesic", "on|off", "geodesic weights of Eq. 5 in E_int", &geodesic)
       .option("--foot-anchor", "on|off",

@@ -23,12 +23,13 @@ struct EnergyWeights {
   /// to help the hands, position error 3.6x higher against the motion authored on the target)
   double rho = 10.0;
   /// kappa in [0, 1], the root term of E_weak: ||o_B - (o_A->B + kappa (h_copy(t) - h_B(t-1) -
-  /// o_A->B))||^2. 0 (default) is the paper's term: the root follows the source's scaled
-  /// velocity and every frame's correction stays. kappa > 0 is our extension: it pulls the root
-  /// back towards the copy's root path h_copy (1: the velocity that lands on it; with kappa 1
-  /// the term is ||h_B(t) - h_copy(t)||^2). The drift it removes is small once the root moves
-  /// slowly (RetargetSettings::root_step); measured in README "Root pull and root step".
-  double root_pull = 0.0;
+  /// o_A->B))||^2. 0 is the paper's term: the root follows the source's scaled velocity and
+  /// every frame's correction stays. kappa > 0 is our extension: it pulls the root back towards
+  /// the copy's root path h_copy (1, the default: the velocity that lands on it; the term is
+  /// then ||h_B(t) - h_copy(t)||^2). With the paper's term ESO at alpha 0.1 let the root drift
+  /// about half a metre over the CMU run 16_36 onto bulky (position error against copy 0.146,
+  /// kappa 1: 0.0012; README "Root pull and root step").
+  double root_pull = 1.0;
   /// E_foot's velocity term against where the foot was planted (FrameInputs::foot_anchor)
   /// rather than against frame t-1 (the paper's Eq. 6): our extension, so a planted foot
   /// cannot skate a millimetre per frame under a pull the per-frame velocity barely prices.
@@ -70,7 +71,9 @@ Method parse_method(const std::string& name);
 /// 0.219 / 0.0107 / 1.74x, 1.911 / 0.962; 0.05: 0.215 / 0.0099 / 1.80x, 1.800 / 0.963; 0.1:
 /// 0.199 / 0.0089 / 1.77x, 1.677 / 0.961; 0.2: 0.190 / 0.0096 / 2.28x, 1.577 / 0.952. Without
 /// the anchors a planted foot crept under the contacts' pull and alpha stayed at 0.02:
-/// 0.230 / 0.0111 / 2.78x, 1.974 / 0.954).
+/// 0.230 / 0.0111 / 2.78x, 1.974 / 0.954. Those with the first, 3D anchors and kappa 0; the
+/// shipped defaults, source-relative horizontal anchors and kappa 1: 0.194 / 0.0088 / 1.85x,
+/// 1.665 / 0.969).
 double default_step(Method m);
 /// The step a run uses: settings.step, or default_step(method) when it is 0.
 double step_of(const RetargetSettings& s);

@@ -23,6 +23,8 @@ std::vector<SourceFrame> source_frames(const CanonRig& source, const CanonRig& t
     } else {
       out[t].ee_velocity.fill(Vec3::Zero());
     }
+    for (int f = 0; f < 4; ++f)
+      out[t].foot_position[f] = ratio * w.pos[ci(kFootCanonJoints[f])];
     prev = w;
   }
   return out;
@@ -48,21 +50,26 @@ CanonPose warm_start_previous(const CanonPose& previous_solution, const SourceFr
 void FootAnchors::apply(FrameInputs& in, bool enabled) const {
   for (int f = 0; f < 4; ++f) {
     in.foot_anchored[f] = enabled && in.foot_contact[f] && anchored_[f];
-    in.foot_anchor[f] = in.foot_anchored[f] ? anchor_[f] : Vec3::Zero();
+    in.foot_anchor[f] = Vec3::Zero();
+    if (!in.foot_anchored[f]) continue;
+    // Horizontal only: the height keeps the paper's terms (velocity from frame t-1, height over
+    // the ground), so a foot planted a little high still settles onto the floor.
+    in.foot_anchor[f] = in.source.foot_position[f] + offset_[f];
+    in.foot_anchor[f].y() = last_[f].y();
   }
 }
 
 void FootAnchors::update(const CanonRig& rig, const FrameInputs& in, const CanonPose& pose) {
-  CanonWorld w;
-  bool have_world = false;
+  const CanonWorld out = canon_fk(rig, pose);
   for (int f = 0; f < 4; ++f) {
+    const Vec3 p = out.pos[ci(kFootCanonJoints[f])];
+    last_[f] = p;
     if (!in.foot_contact[f]) {
       anchored_[f] = false;
       continue;
     }
     if (anchored_[f]) continue;
-    if (!have_world) w = canon_fk(rig, pose), have_world = true;
-    anchor_[f] = w.pos[ci(kFootCanonJoints[f])];
+    offset_[f] = p - in.source.foot_position[f];
     anchored_[f] = true;
   }
 }

@@ -36,6 +36,10 @@ struct SourceFrame {
   /// g_A-dot / h_A of E_ee for kEnergyEndEffectors: source joint displacement t-1 -> t divided by
   /// the source height. Zero at t = 0.
   std::array<Vec3, 4> ee_velocity{};
+  /// The source's kFootCanonJoints world positions at t times leg_ratio(source, target): what
+  /// the source's planted feet do, in the target's scale (FootAnchors follows their motion
+  /// during a contact).
+  std::array<Vec3, 4> foot_position{};
 };
 
 /// Every frame's SourceFrame for a source motion given as canonical poses on `source`
@@ -50,11 +54,15 @@ struct FrameInputs {
   std::vector<std::pair<uint32_t, uint32_t>> contacts;
   /// Ground contact at t of kFootCanonJoints: left heel, left toe, right heel, right toe (E_foot).
   std::array<bool, 4> foot_contact{};
-  /// Where each foot joint was planted: its output position at the first frame of its current
-  /// ground contact (FootAnchors). When foot_anchored[f] (the joint is in contact at t and was at
-  /// t-1), E_foot's velocity term measures the joint's displacement from foot_anchor[f] instead
-  /// of from frame t-1, so a planted foot cannot creep a little every frame (EnergyWeights::
-  /// foot_anchor; off: the paper's per-frame velocity).
+  /// Where each planted foot joint should be at t (FootAnchors): horizontally, where the output
+  /// planted it at the first frame of its current ground contact, moved by as much as the
+  /// source's foot moved since (SourceFrame::foot_position; zero for a foot the source holds
+  /// still, a rolling or sliding source foot keeps its motion); vertically, frame t-1's height
+  /// (the paper's velocity term; E_foot's height term brings it to the floor). When
+  /// foot_anchored[f] (the joint is in contact at t and was at t-1), E_foot's velocity term
+  /// measures the joint's distance from foot_anchor[f] instead of its displacement from frame t-1,
+  /// so a planted foot cannot creep a little every frame (EnergyWeights::foot_anchor; off: the
+  /// paper's per-frame velocity).
   std::array<bool, 4> foot_anchored{};
   std::array<Vec3, 4> foot_anchor{};
   /// The previous output frame (t-1), for the target's velocities (root, end effectors, feet).
@@ -65,22 +73,26 @@ struct FrameInputs {
 };
 
 /// The planted positions of the foot joints along a motion retargeted frame by frame (online:
-/// from the outputs of frames < t). Per joint of kFootCanonJoints: the anchor is set at the
-/// first output frame of a ground contact and held while the contact lasts.
+/// from the outputs of frames < t). Per joint of kFootCanonJoints: at the first output frame
+/// of a ground contact the anchor records the output's offset from the source's (scaled) joint
+/// (SourceFrame::foot_position); while the contact lasts the joint's place is the source's
+/// joint plus that offset. (Not the copy pose's joint: on other proportions the copy's
+/// planted feet slide, which is what the anchors are for.)
 class FootAnchors {
 public:
   /// Forgets every anchor (a new clip).
   void reset() { anchored_.fill(false); }
-  /// Fills in.foot_anchored / foot_anchor for frame t from the anchors of the frames before:
-  /// joints in contact at t with an anchor (cleared when `enabled` is false).
+  /// Fills in.foot_anchored / foot_anchor for frame t (on `rig`, the target's) from the anchors
+  /// of the frames before: joints in contact at t with an anchor (none when `enabled` is false).
   void apply(FrameInputs& in, bool enabled = true) const;
-  /// After frame t's output `pose` (on `rig`): sets the anchors of the joints whose contact
-  /// starts at t, drops those whose contact ended.
+  /// After frame t's output `pose`: sets the anchors of the joints whose contact starts at t,
+  /// drops those whose contact ended.
   void update(const CanonRig& rig, const FrameInputs& in, const CanonPose& pose);
 
 private:
   std::array<bool, 4> anchored_{};
-  std::array<Vec3, 4> anchor_{};
+  std::array<Vec3, 4> offset_{}; // output - source foot at the contact's first frame
+  std::array<Vec3, 4> last_{};   // the output's foot joints at the last frame (the anchors' y)
 };
 
 /// Each term of E_full(t) for one pose, unweighted, and the weighted total.

@@ -54,7 +54,7 @@ TEST_CASE("retarget writes the target motion and a report with the metric keys",
   const auto j = read_json(report);
   CHECK(j["settings"]["method"] == "copy-ik");
   CHECK(j["settings"]["beta"].get<double>() == Approx(2.5));
-  CHECK(j["settings"]["root_pull"].get<double>() == 0.0); // the paper's E_weak by default
+  CHECK(j["settings"]["root_pull"].get<double>() == 1.0); // the root pulled to the copy's path
   CHECK(j["settings"]["root_step_used"].get<double>() == Approx(0.03)); // copy-ik: not optimize
   CHECK(j["settings"]["redetect_used"].get<int>() == 10);
   for (const char* k :

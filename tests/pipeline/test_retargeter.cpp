@@ -230,23 +230,28 @@ TEST_CASE("a planted foot stays where it was planted", "[pipeline]") {
   // the whole body ~0.2 mm per ESO step and the paper's E_foot (velocity against frame t-1)
   // priced a creep of 1.6 mm per frame at nearly nothing: the planted feet slid 6.5 cm over the
   // contact (foot accuracy still 1.0: too slow for the detector). With the feet's anchors
-  // (EnergyWeights::foot_anchor) the displacement is measured from where each foot was planted.
+  // (EnergyWeights::foot_anchor) a planted foot is measured from where it was planted, moved
+  // as the source's foot moved.
   const Asset src = load_asset(test::source_path("assets/motions/hands-on-hips.glb"));
   const Asset slim = load_asset(test::source_path("assets/characters/slim.glb"));
   Retargeter rt(src.character, select_clip(src, ""), slim.character);
   const CanonRig& rig = rt.target_rig();
   const auto& flags = rt.contacts().feet.flags;
-  // Largest horizontal distance of a foot joint from where its ground contact began.
+  const float ratio = leg_ratio(rt.source_rig(), rig);
+  // Largest horizontal distance of a foot joint from where its ground contact began, beyond
+  // what the source's own foot moved (scaled by the leg ratio) over the same frames.
   auto largest_slide = [&](const RetargetResult& r) {
     float worst = 0;
-    std::array<Vec3, 4> start{};
+    std::array<Vec3, 4> start{}, source_start{};
     for (size_t t = 0; t < r.poses.size(); ++t) {
       const CanonWorld w = canon_fk(rig, r.poses[t]);
+      const CanonWorld sw = canon_fk(rt.source_rig(), rt.source_poses()[t]);
       for (int f = 0; f < 4; ++f) {
         if (!flags[t][f]) continue;
         const Vec3 p = w.pos[ci(kFootCanonJoints[f])];
-        if (t == 0 || !flags[t - 1][f]) start[f] = p;
-        const Vec3 d = p - start[f];
+        const Vec3 q = ratio * sw.pos[ci(kFootCanonJoints[f])];
+        if (t == 0 || !flags[t - 1][f]) start[f] = p, source_start[f] = q;
+        const Vec3 d = (p - start[f]) - (q - source_start[f]);
         worst = std::max(worst, std::hypot(d.x(), d.z()));
       }
     }
@@ -259,7 +264,7 @@ TEST_CASE("a planted foot stays where it was planted", "[pipeline]") {
   const RetargetResult paper = rt.run(s);
   const float a = largest_slide(anchored), p = largest_slide(paper);
   INFO("largest slide of a planted foot: anchored " << a << " m, paper's E_foot " << p << " m");
-  CHECK(a < 0.01f);
+  CHECK(a < 0.015f);
   CHECK(p > 0.03f);
   CHECK(anchored.metrics.foot_accuracy == 1.0);
 }

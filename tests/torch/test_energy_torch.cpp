@@ -196,38 +196,42 @@ TEST_CASE("each energy term matches a hand-computed value", "[torch]") {
           Approx(2 * 0.01 / h).epsilon(1e-4));
   }
 
-  SECTION("FootAnchors: set at the first contact frame, held, dropped when the contact ends") {
+  SECTION("FootAnchors: planted at the first contact frame, moved with the source's foot") {
+    // The source's foot (SourceFrame::foot_position) stands still, then rolls 3 cm forward;
+    // the output planted its foot elsewhere and then crept further.
     CanonPose p0, p1, p2;
-    p0.hips = rig.rest_pos[ci(Canon::Hips)];
+    p0.hips = rig.rest_pos[ci(Canon::Hips)] + Vec3(0.01f, 0, 0.02f);
     p1 = p0;
-    p1.hips += Vec3(0.01f, 0, 0.02f); // the planted foot crept 2.2 cm
+    p1.hips += Vec3(0.01f, 0, 0.02f);
     p2 = p1;
-    p2.hips += Vec3(0.01f, 0, 0.02f);
-    const Vec3 foot0 = canon_fk(rig, p0).pos[ci(Canon::LeftFoot)];
+    p2.hips += Vec3(0.03f, 0, 0.01f);
+    auto foot = [&](const CanonPose& p) { return canon_fk(rig, p).pos[ci(Canon::LeftFoot)]; };
+    const Vec3 still(0.1f, 0.05f, 0.3f);
     FootAnchors anchors;
-    FrameInputs f0, f1, f2, f3;
-    f0.foot_contact = {true, false, false, false};
-    f1.foot_contact = f2.foot_contact = f0.foot_contact;
+    FrameInputs f0, f1, f2, off, released, again;
+    for (FrameInputs* f : {&f0, &f1, &f2, &off, &again}) {
+      f->foot_contact = {true, false, false, false};
+      f->source.foot_position.fill(still);
+    }
+    f2.source.foot_position[0] = still + Vec3(0, 0, 0.03f);
     anchors.apply(f0);
     CHECK_FALSE(f0.foot_anchored[0]); // no output frame before: nothing planted yet
     anchors.update(rig, f0, p0);
     anchors.apply(f1);
     REQUIRE(f1.foot_anchored[0]);
     CHECK_FALSE(f1.foot_anchored[1]);
-    CHECK((f1.foot_anchor[0] - foot0).norm() < 1e-6f);
+    CHECK((f1.foot_anchor[0] - foot(p0)).norm() < 1e-6f); // where frame 0 planted it
     anchors.update(rig, f1, p1); // held: not moved to where frame 1 put the foot
     anchors.apply(f2);
-    CHECK((f2.foot_anchor[0] - foot0).norm() < 1e-6f);
-    FrameInputs off = f2;
+    CHECK((f2.foot_anchor[0] - (foot(p0) + Vec3(0, 0, 0.03f))).norm() < 1e-5f); // the roll
     anchors.apply(off, false);
     CHECK_FALSE(off.foot_anchored[0]); // EnergyWeights::foot_anchor off
-    anchors.update(rig, f3, p2);       // contact over
-    FrameInputs f4 = f0;
-    anchors.apply(f4);
-    CHECK_FALSE(f4.foot_anchored[0]);
-    anchors.update(rig, f4, p2); // a new contact plants the foot where it is now
+    anchors.update(rig, released, p2); // contact over
+    anchors.apply(again);
+    CHECK_FALSE(again.foot_anchored[0]);
+    anchors.update(rig, again, p2); // a new contact plants the foot where it is now
     anchors.apply(f1);
-    CHECK((f1.foot_anchor[0] - canon_fk(rig, p2).pos[ci(Canon::LeftFoot)]).norm() < 1e-6f);
+    CHECK((f1.foot_anchor[0] - foot(p2)).norm() < 1e-5f);
   }
 
   SECTION("E_weak: Frobenius rotation distance and root velocity") {
