@@ -84,4 +84,9 @@ int redetect_of(const RetargetSettings& s) {
   return s.redetect > 0 ? s.redetect : default_redetect(s.method);
 }
 
+int redetect_interval(int override_every, const RetargetSettings& s) {
+  const int n = override_every < 0 ? redetect_of(s) : override_every;
+  return n > 0 ? n : s.iterations;
+}
+
 } // namespace tactile

@@ -96,6 +96,9 @@ double root_step_of(const RetargetSettings& s);
 int default_redetect(Method m);
 /// The interval a run uses: settings.redetect, or default_redetect(method) when it is 0.
 int redetect_of(const RetargetSettings& s);
+/// Iterations between detections in a solve: `override_every` when >= 0 (the optimiser's and
+/// ESO's options; 0: once per frame, i.e. s.iterations), else redetect_of(s).
+int redetect_interval(int override_every, const RetargetSettings& s);
 /// Throws tactile::Error with a clear message on negative weights, zero iterations, NaN, etc.
 void validate(const RetargetSettings& s);
 

@@ -457,27 +457,27 @@ const Tensor& foot_joint_index() {
   }();
   return idx;
 }
+
+// E_foot with the foot joints' displacement measured from `from` [N, 4, 3].
+Tensor e_foot_from(const TorchRig& rig, const Tensor& pos, const Tensor& from,
+                   const Tensor& flags) {
+  Tensor p = pos.index_select(1, foot_joint_index());
+  Tensor vel = p - from;
+  Tensor y = p.select(-1, 1) - rig.foot_level;
+  return ((vel.pow(2).sum(-1) + y.pow(2)) * flags).sum(-1) / rig.height;
+}
 } // namespace
 
 Tensor e_foot(const TorchRig& rig, const Tensor& pos, const Tensor& prev_pos, const Tensor& flags) {
-  const Tensor& idx = foot_joint_index();
-  Tensor p = pos.index_select(1, idx);
-  Tensor vel = p - prev_pos.index_select(1, idx);
-  Tensor y = p.select(-1, 1) - rig.foot_level;
-  return ((vel.pow(2).sum(-1) + y.pow(2)) * flags).sum(-1) / rig.height;
+  return e_foot_from(rig, pos, prev_pos.index_select(1, foot_joint_index()), flags);
 }
 
 Tensor e_foot(const TorchRig& rig, const Tensor& pos, const Tensor& prev_pos,
               const FrameConstants& k) {
   if (!k.foot_anchored.defined()) return e_foot(rig, pos, prev_pos, k.foot_flags);
-  const Tensor& idx = foot_joint_index();
-  Tensor prev = prev_pos.index_select(1, idx);
-  Tensor a = k.foot_anchored.unsqueeze(-1);
-  Tensor from = prev + a * (k.foot_anchor - prev);
-  Tensor p = pos.index_select(1, idx);
-  Tensor vel = p - from;
-  Tensor y = p.select(-1, 1) - rig.foot_level;
-  return ((vel.pow(2).sum(-1) + y.pow(2)) * k.foot_flags).sum(-1) / rig.height;
+  Tensor prev = prev_pos.index_select(1, foot_joint_index());
+  Tensor from = prev + k.foot_anchored.unsqueeze(-1) * (k.foot_anchor - prev);
+  return e_foot_from(rig, pos, from, k.foot_flags);
 }
 
 Tensor e_weak_rotation(const TorchRig& rig, const Tensor& local_b, const Tensor& local_a) {

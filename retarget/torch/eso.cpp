@@ -47,13 +47,6 @@ bool needs_table(const EnergyWeights& w) {
   return w.beta > 0 && w.geodesic && w.geodesic_strength > 0;
 }
 
-// Steps between collision detections: the options' override, else the settings' interval
-// (0: once per frame).
-int redetect_interval(int option, const RetargetSettings& s) {
-  const int n = option < 0 ? redetect_of(s) : option;
-  return n > 0 ? n : s.iterations;
-}
-
 void check_options(const EsoOptions& o) {
   if (o.redetect_every < -1) throw Error("ESO redetect_every must be -1, 0 or positive");
   if (o.threads < 0) throw Error("ESO threads must not be negative");
@@ -252,10 +245,13 @@ struct NetworkRetargeter::Impl {
     std::vector<float> finite_z = z;
     float finite_d[3] = {0, 0, 0};
     bool overflowed = false;
+    auto decode_finite = [&] { // decodes (z, d); false when the code or the pose is not finite
+      kernel.forward(z.data(), d, local, o);
+      return all_finite(z.data(), Z) && all_finite(local, kCanonCount * 9) && all_finite(o, 3);
+    };
     for (int n = 0; n < s.iterations; ++n) {
       Clock::time_point t0 = Clock::now();
-      kernel.forward(z.data(), d, local, o);
-      if (!all_finite(z.data(), Z) || !all_finite(local, kCanonCount * 9) || !all_finite(o, 3)) {
+      if (!decode_finite()) {
         if (n == 0)
           throw Error("network: the plain decode of frame " + std::to_string(frame) +
                       " is not finite (corrupt weights or inputs)");
@@ -286,9 +282,7 @@ struct NetworkRetargeter::Impl {
       stats.backward_seconds += seconds_since(t0);
       ++stats.steps;
     }
-    kernel.forward(z.data(), d, local, o);
-    if (!overflowed &&
-        !(all_finite(z.data(), Z) && all_finite(local, kCanonCount * 9) && all_finite(o, 3))) {
+    if (!decode_finite() && !overflowed) {
       z = finite_z; // the last step overflowed: its predecessor is the last iterate
       std::copy(finite_d, finite_d + 3, d);
       kernel.forward(z.data(), d, local, o);

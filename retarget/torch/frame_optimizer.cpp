@@ -295,9 +295,7 @@ struct FrameOptimizer::Impl {
       return g < options.gradient_tolerance;
     };
     const int iters = settings.iterations;
-    const int interval =
-        options.redetect_every < 0 ? redetect_of(settings) : options.redetect_every;
-    const int every = interval > 0 ? interval : iters;
+    const int every = redetect_interval(options.redetect_every, settings);
 
     detect_now();
     Tensor e0 = evaluate_grad();
