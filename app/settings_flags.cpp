@@ -20,6 +20,8 @@ void SettingsFlags::declare(ArgParser& p, bool with_method) {
               "0..1: E_weak's root velocity target pulled back to the copy's root path "
               "(default 1; 0 = the paper's term)",
               &root_pull)
+      .option("--root-weight", "X",
+              "weight of E_weak's root term (default 1000; the paper's E_weak: 1)", &root_weight)
       .option("--geodesic", "on|off", "geodesic weights of Eq. 5 in E_int", &geodesic)
       .option("--foot-anchor", "on|off",
               "E_foot measures a planted foot's displacement from where it was planted (on, "
@@ -57,6 +59,7 @@ RetargetSettings SettingsFlags::apply(RetargetSettings s) const {
   set(rho, s.weights.rho);
   set(sigma, s.weights.sigma);
   set(root_pull, s.weights.root_pull);
+  set(root_weight, s.weights.root_weight);
   set(geodesic_strength, s.weights.geodesic_strength);
   set(step, s.step);
   set(root_step, s.root_step);
@@ -114,6 +117,8 @@ void apply_setting(RetargetSettings& s, const std::string& kv) {
     number(f.sigma);
   else if (key == "root_pull")
     number(f.root_pull);
+  else if (key == "root_weight")
+    number(f.root_weight);
   else if (key == "geodesic")
     f.geodesic = value;
   else if (key == "foot_anchor")
@@ -151,6 +156,7 @@ nlohmann::json settings_to_json(const RetargetSettings& s) {
           {"rho", s.weights.rho},
           {"sigma", s.weights.sigma},
           {"root_pull", s.weights.root_pull},
+          {"root_weight", s.weights.root_weight},
           {"geodesic", s.weights.geodesic},
           {"geodesic_strength", s.weights.geodesic_strength},
           {"foot_anchor", s.weights.foot_anchor},

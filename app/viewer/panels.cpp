@@ -105,6 +105,8 @@ void method_section(ViewerState& s) {
   help("joint rotations inside E_weak");
   changed |= slider("root pull", st.weights.root_pull, 0.0, 1.0, false, "%.2f");
   help("E_weak's root velocity target pulled back to the copy's root path (0 = the paper's)");
+  changed |= slider("root weight", st.weights.root_weight, 0.0, 10000.0, true);
+  help("weight of E_weak's root term (the paper's: 1)");
   changed |= slider("sigma", st.weights.sigma, 0.01, 5.0, true);
   help("cone distance field parameter of E_int");
   changed |= ImGui::Checkbox("geodesic weighting", &st.weights.geodesic);

@@ -443,6 +443,23 @@ void extend_touching_runs(const Character& c, const Motion& m, MotionAnnotation&
     }
 }
 
+// The Timeline interpolates joint rotations and the hips offset between keys whose ankles are
+// planted (solve_leg at the idle ankle), which does not keep the ankles planted in between: the
+// forward bend of hands-on-knees sank the feet 3 cm into the floor mid-way. Every frame whose
+// ankle left the idle pose's is re-solved onto it (knee forward, foot as in the idle pose).
+void keep_feet_planted(const Author& a, std::vector<Pose>& poses) {
+  const Rig& rig = a.rig();
+  for (Side side : {Side::Left, Side::Right}) {
+    const bool L = side == Side::Left;
+    const Canon foot = L ? Canon::LeftFoot : Canon::RightFoot;
+    if (rig.joint(foot) < 0) continue;
+    const Vec3 ankle = joint_pos(a, a.idle(), foot);
+    for (Pose& p : poses)
+      if ((joint_pos(a, p, foot) - ankle).norm() > 1e-4f)
+        rig.solve_leg(p, side, ankle, Vec3(L ? 0.15f : -0.15f, 0, 1), Quat::Identity());
+  }
+}
+
 } // namespace
 
 const std::vector<std::string>& motion_names() {
@@ -488,6 +505,7 @@ AuthoredMotion make_motion(const Character& c, const std::string& name,
     }
     tl.hold(0.4f);
     tl.sample(poses, frames);
+    keep_feet_planted(a, poses);
   }
   report_progress(progress, 0.9, "sampling " + name);
   AuthoredMotion out;

@@ -30,6 +30,13 @@ struct EnergyWeights {
   /// about half a metre over the CMU run 16_36 onto bulky (position error against copy 0.146,
   /// kappa 1: 0.0012; README "Root pull and root step").
   double root_pull = 1.0;
+  /// weight of E_weak's root term (in m^2 like E_j2j; the paper's E_weak weighs it 1). Our
+  /// extension: at 1 a centimetre of root drift costs 1e-4, which nothing priced, and ESO moved
+  /// the whole body about 1 cm off the root path to help the hands (18 generated cases: hips
+  /// 0.76 cm^2 from the ground truth's on average, 0.06 at 1000, with the same penetration and
+  /// contact error; README "Root weight"). 1000 = lambda: a centimetre of root drift costs what
+  /// a centimetre of contact gap does.
+  double root_weight = 1000.0;
   /// E_foot's velocity term against where the foot was planted (FrameInputs::foot_anchor)
   /// rather than against frame t-1 (the paper's Eq. 6): our extension, so a planted foot
   /// cannot skate a millimetre per frame under a pull the per-frame velocity barely prices.

@@ -517,7 +517,7 @@ Tensor e_full(const Terms& t, const EnergyWeights& w) {
   add(t.penetration, w.beta);
   add(t.foot, w.gamma);
   add(t.weak_rotation, w.rho);
-  add(t.weak_root, 1.0);
+  add(t.weak_root, w.root_weight);
   add(t.ee, w.omega);
   if (!sum.defined()) throw Error("E_full: no term given");
   return sum;

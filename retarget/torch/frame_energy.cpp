@@ -190,12 +190,12 @@ double frame_energy(const FrameEnergyInputs& in, const float* local, const float
       const float target = src[i] + (pull == 0 ? 0.0f : pull * (copy[i] - ph[i] - src[i]));
       const float d = o[i] - target;
       sum += double(d) * d;
-      if (grad) go[i] = gh[i] + 2 * d;
+      if (grad) go[i] = gh[i] + float(2 * w.root_weight) * d;
     }
     t.weak_root = sum;
   }
   t.total = w.lambda * t.j2j + w.beta * t.penetration + w.gamma * t.foot + w.rho * t.weak_rotation +
-            t.weak_root + w.omega * t.ee;
+            w.root_weight * t.weak_root + w.omega * t.ee;
   if (terms) *terms = t;
   return t.total;
 }

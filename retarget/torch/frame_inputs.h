@@ -103,7 +103,7 @@ struct EnergyBreakdown {
   double weak_rotation = 0; ///< sum_j ||theta_B - theta_A||^2 (see energy_torch.h)
   double weak_root = 0;     ///< ||o_B - o_A->B||^2
   double ee = 0;            ///< E_ee
-  double total = 0;         ///< lambda j2j + beta int + gamma foot + rho rot + root + omega ee
+  double total = 0; ///< lambda j2j + beta int + gamma foot + rho rot + root_weight root + omega ee
   /// Triangle pairs intersecting on this pose (after the optimiser's rest-pose and
   /// adjacent-bone filters, see FrameOptimizerOptions).
   int colliding_pairs = 0;

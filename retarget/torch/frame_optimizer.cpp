@@ -392,7 +392,7 @@ struct FrameOptimizer::Impl {
     b.ee = val(energy::e_ee(rig, fk.pos, st.prev_pos, st.k.ee_velocity));
     const EnergyWeights& w = settings.weights;
     b.total = w.lambda * b.j2j + w.beta * b.penetration + w.gamma * b.foot +
-              w.rho * b.weak_rotation + b.weak_root + w.omega * b.ee;
+              w.rho * b.weak_rotation + w.root_weight * b.weak_root + w.omega * b.ee;
     b.colliding_pairs = st.colliding;
     b.contact_pairs = int(in.contacts.size());
     return b;

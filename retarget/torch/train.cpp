@@ -110,7 +110,8 @@ nlohmann::json weights_json(const EnergyWeights& w) {
           {"sigma", w.sigma},
           {"geodesic", w.geodesic},
           {"geodesic_strength", w.geodesic_strength},
-          {"root_pull", w.root_pull}};
+          {"root_pull", w.root_pull},
+          {"root_weight", w.root_weight}};
 }
 
 nlohmann::json sizes_json(const NetworkArchitecture& a) {

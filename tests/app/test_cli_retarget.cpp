@@ -55,6 +55,7 @@ TEST_CASE("retarget writes the target motion and a report with the metric keys",
   CHECK(j["settings"]["method"] == "copy-ik");
   CHECK(j["settings"]["beta"].get<double>() == Approx(2.5));
   CHECK(j["settings"]["root_pull"].get<double>() == 1.0); // the root pulled to the copy's path
+  CHECK(j["settings"]["root_weight"].get<double>() == 1000.0);
   CHECK(j["settings"]["root_step_used"].get<double>() == Approx(0.03)); // copy-ik: not optimize
   CHECK(j["settings"]["redetect_used"].get<int>() == 10);
   for (const char* k :
@@ -78,14 +79,16 @@ TEST_CASE("retarget with optimize writes a BVH", "[app]") {
   TempDir dir;
   const std::string out = dir.file("run.bvh");
   std::string log;
-  const int rc =
-      run_command(tactile_cmd(retarget_args("optimize", out) +
-                              " --iters 3 --redetect 2 --report '" + dir.file("run.json") + "'"),
-                  &log);
+  const int rc = run_command(tactile_cmd(retarget_args("optimize", out) +
+                                         " --iters 3 --redetect 2 --root-weight 50 --report '" +
+                                         dir.file("run.json") + "'"),
+                             &log);
   INFO(log);
   REQUIRE(rc == 0);
   CHECK(log.find("optimize") != std::string::npos);
-  CHECK(read_json(dir.file("run.json"))["settings"]["redetect_used"].get<int>() == 2);
+  const auto j = read_json(dir.file("run.json"));
+  CHECK(j["settings"]["redetect_used"].get<int>() == 2);
+  CHECK(j["settings"]["root_weight"].get<double>() == 50.0);
   std::string info;
   REQUIRE(run_command(tactile_cmd("info --json '" + out + "' 2>/dev/null"), &info) == 0);
   CHECK(nlohmann::json::parse(info)["clips"][0]["frames"].get<int>() > 10);
@@ -98,10 +101,10 @@ TEST_CASE("retarget refuses bad settings and outputs without leaving a file", "[
   struct Bad {
     std::string extra, says;
   };
-  for (const Bad& b :
-       {Bad{"--beta -1", "beta"}, Bad{"--iters 0", "iterations"}, Bad{"--sigma nan", "sigma"},
-        Bad{"--geodesic maybe", "geodesic"}, Bad{"--root-step -0.1", "root step"},
-        Bad{"--root-pull 2", "root pull"}, Bad{"--redetect -3", "redetect"}}) {
+  for (const Bad& b : {Bad{"--beta -1", "beta"}, Bad{"--iters 0", "iterations"},
+                       Bad{"--sigma nan", "sigma"}, Bad{"--geodesic maybe", "geodesic"},
+                       Bad{"--root-step -0.1", "root step"}, Bad{"--root-pull 2", "root pull"},
+                       Bad{"--redetect -3", "redetect"}, Bad{"--root-weight -1", "root weight"}}) {
     std::string log;
     const int rc = run_command(tactile_cmd(retarget_args("optimize", out) + " " + b.extra), &log);
     INFO(b.extra << ": " << log);

@@ -155,6 +155,29 @@ TEST_CASE("walk travels with planted feet that do not slide", "[generator]") {
   CHECK(height <= 0.01f);
 }
 
+TEST_CASE("standing contact motions keep both feet where they stand", "[generator]") {
+  // The keys plant the ankles; the frames between them interpolate the joint rotations and the
+  // hips offset, which sank the feet of the hands-on-knees bend 3 cm into the floor before
+  // every frame was re-solved onto the planted ankle.
+  for (const char* preset : {"average", "bulky"})
+    for (const std::string& name : motion_names()) {
+      if (!is_contact_motion(name)) continue;
+      const Character& c = source(preset);
+      const AuthoredMotion& am = authored(name, preset);
+      auto world = forward_kinematics_all(c.skeleton, am.motion);
+      const int nj = c.skeleton.size();
+      float worst = 0;
+      for (Canon j : {Canon::LeftFoot, Canon::RightFoot, Canon::LeftToeBase, Canon::RightToeBase}) {
+        const Vec3 at0 = world[size_t(ci(j))].block<3, 1>(0, 3);
+        for (int f = 1; f < am.motion.frames; ++f)
+          worst =
+              std::max(worst, (Vec3(world[size_t(f) * nj + ci(j)].block<3, 1>(0, 3)) - at0).norm());
+      }
+      INFO(preset << " " << name << ": a foot joint moved up to " << worst << " m");
+      CHECK(worst < 5e-4f);
+    }
+}
+
 TEST_CASE("jump leaves the ground and lands", "[generator]") {
   const Character& c = source();
   const AuthoredMotion& am = authored("jump");

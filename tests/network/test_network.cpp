@@ -343,7 +343,8 @@ TEST_CASE("ESO decodes its best iterate by the true E_full(t)", "[network]") {
     st.method = Method::NetworkEso;
     st.iterations = 30;
     st.step = step;
-    st.root_step = 0.1; // the root moves at a tenth of alpha: it overshoots too
+    st.root_step = 0.1;         // the root moves at a tenth of alpha: it overshoots too
+    st.weights.root_weight = 1; // the paper's E_weak: at 1000 the root barely moves
     EsoOptions last_o, best_o;
     last_o.keep_best = false;
     NetworkRetargeter last(w, s.srig, s.target, s.trig, nullptr, last_o),

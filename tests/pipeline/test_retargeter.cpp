@@ -265,6 +265,32 @@ TEST_CASE("a planted foot stays where it was planted", "[pipeline]") {
   const float a = largest_slide(anchored), p = largest_slide(paper);
   INFO("largest slide of a planted foot: anchored " << a << " m, paper's E_foot " << p << " m");
   CHECK(a < 0.015f);
-  CHECK(p > 0.03f);
+  CHECK(p > 0.02f); // 2.6 cm at the default root weight (1000), 5 cm at the paper's (1)
   CHECK(anchored.metrics.foot_accuracy == 1.0);
+}
+
+TEST_CASE("the root weight holds the root on the copy's path", "[pipeline]") {
+  // hands-on-knees onto the slim character with network+eso: at E_weak's paper weight (1) a
+  // centimetre of root drift costs 1e-4 and the contacts' pull moved the whole body off the
+  // copy's root path (which is the ground truth's on the generated cases); at the default
+  // (EnergyWeights::root_weight, 1000) it stays within a few millimetres.
+  const Asset src = load_asset(test::source_path("assets/motions/hands-on-knees.glb"));
+  const Asset slim = load_asset(test::source_path("assets/characters/slim.glb"));
+  Retargeter rt(src.character, select_clip(src, ""), slim.character);
+  auto largest_offset = [&](const RetargetResult& r) {
+    float worst = 0;
+    for (size_t t = 0; t < r.poses.size(); ++t)
+      worst = std::max(worst, (r.poses[t].hips - rt.copy_poses()[t].hips).norm());
+    return worst;
+  };
+  RetargetSettings s;
+  s.method = Method::NetworkEso;
+  REQUIRE(s.weights.root_weight == 1000);
+  const float held = largest_offset(rt.run(s));
+  s.weights.root_weight = 1;
+  const float paper = largest_offset(rt.run(s));
+  INFO("largest hips offset from the copy's: root weight 1000 " << held << " m, 1 " << paper
+                                                                << " m");
+  CHECK(held < 0.005f);
+  CHECK(paper > 2 * held);
 }

@@ -275,8 +275,8 @@ TEST_CASE("each energy term matches a hand-computed value", "[torch]") {
     t.weak_root = torch::tensor({5.f});
     t.ee = torch::tensor({6.f});
     EnergyWeights w;
-    w.lambda = 10, w.beta = 100, w.gamma = 1000, w.rho = 0.1, w.omega = 0.01;
-    CHECK(en::e_full(t, w).item<float>() == Approx(10 + 200 + 3000 + 0.4 + 5 + 0.06));
+    w.lambda = 10, w.beta = 100, w.gamma = 1000, w.rho = 0.1, w.omega = 0.01, w.root_weight = 2;
+    CHECK(en::e_full(t, w).item<float>() == Approx(10 + 200 + 3000 + 0.4 + 10 + 0.06));
   }
 }
 

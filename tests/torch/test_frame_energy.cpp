@@ -104,7 +104,7 @@ TEST_CASE("fused frame energy equals the op-based E_full, terms and gradients", 
   all.lambda = 1000, all.beta = 2, all.gamma = 100, all.rho = 10, all.omega = 3;
   all.root_pull = 0.5;
   EnergyWeights some = all;
-  some.lambda = 0, some.omega = 0, some.rho = 0;
+  some.lambda = 0, some.omega = 0, some.rho = 0, some.root_weight = 7;
   EnergyWeights no_int = all;
   no_int.beta = 0, no_int.gamma = 0, no_int.root_pull = 1;
   std::mt19937 g(5);

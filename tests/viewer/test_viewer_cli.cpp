@@ -239,7 +239,9 @@ TEST_CASE("tactile view refuses bad flags and keeps its settings between runs", 
   const std::string cfg = d.file("keep.json");
   const std::string files = "--source " + quoted(fx.source) + " --target " + quoted(fx.target);
   int rc = run_command(
-      view_command(cfg, files + " --set lambda=3.5 --set method=copy-ik --frames 1"), &out);
+      view_command(
+          cfg, files + " --set lambda=3.5 --set method=copy-ik --set root_weight=500 --frames 1"),
+      &out);
   INFO(out);
   if (out.find("cannot open a window") != std::string::npos)
     TACTILE_SKIP("no GL window under xvfb-run: " + out);
@@ -249,6 +251,7 @@ TEST_CASE("tactile view refuses bad flags and keeps its settings between runs", 
   nlohmann::json j = nlohmann::json::parse(in);
   CHECK(j["settings"]["lambda"].get<double>() == 3.5);
   CHECK(j["settings"]["method"].get<std::string>() == "copy-ik");
+  CHECK(j["settings"]["root_weight"].get<double>() == 500.0);
   CHECK(j["recent"].size() == 2);
   CHECK(j["recent"][0].get<std::string>() == fx.target);
 
