@@ -78,6 +78,7 @@ std::string fmt(double v) {
 
 // Frames per second: whole numbers from 100 up (copy runs take microseconds per frame).
 std::string fmt_fps(double v) {
+  if (std::isnan(v)) return "-";
   char b[32];
   std::snprintf(b, sizeof b, v >= 100 ? "%.0f" : "%.1f", v);
   return b;
@@ -94,9 +95,13 @@ int run(int argc, char** argv) {
       "Table 1 (methods x metrics, mean over cases) plus per-case rows. CASES.json is a\n"
       "list of {\"name\", \"source\", \"motion\" or \"clip\", \"target\"}, paths relative to it,\n"
       "with an optional \"reference\": the ground truth (the motion authored on the target)\n"
-      "that position_error is measured against (without one: against copy).");
+      "that position_error is measured against (without one: against copy). The method\n"
+      "name `reference` scores that ground truth itself (no row values for cases without\n"
+      "one): what the motion authored on the target gets on the same metrics.");
   p.option("--cases", "FILE", "the cases (JSON list)", &cases_path)
-      .multi("--methods", "LIST", "comma-separated methods (default copy,copy-ik,optimize)",
+      .multi("--methods", "LIST",
+             "comma-separated methods (default copy,copy-ik,optimize; `reference`: the cases' "
+             "ground truth)",
              &methods, true)
       .option("--json", "OUT", "write the table and per-case metrics as JSON", &json_out)
       .option("--markdown", "OUT", "write the table as Markdown", &md_out)
@@ -106,10 +111,12 @@ int run(int argc, char** argv) {
   if (cases_path.empty()) throw UsageError("--cases is required");
   if (methods.empty()) methods = {"copy", "copy-ik", "optimize"};
   std::vector<RetargetSettings> settings;
+  std::vector<char> is_reference; // the pseudo-method `reference`: the case's ground truth
   for (const auto& m : methods) {
     RetargetSettings s = sf.apply();
+    is_reference.push_back(m == "reference");
     try {
-      s.method = parse_method(m);
+      if (!is_reference.back()) s.method = parse_method(m);
       validate(s);
     } catch (const Error& e) {
       throw UsageError(e.what());
@@ -142,13 +149,24 @@ int run(int argc, char** argv) {
     warnings[c] = rt.warnings();
     for (size_t m = 0; m < settings.size(); ++m) {
       double mb = base + per_case * (0.3 + 0.7 * m / settings.size());
-      results[c].push_back(rt.run(
-          settings[m],
-          [&](double f, const std::string&) {
-            return bar.update(mb + per_case * 0.7 / settings.size() * f,
-                              k.name + ": " + methods[m]);
-          },
-          options));
+      auto progress = [&](double f, const std::string&) {
+        return bar.update(mb + per_case * 0.7 / settings.size() * f, k.name + ": " + methods[m]);
+      };
+      if (is_reference[m]) {
+        RetargetResult r;
+        r.settings = settings[m];
+        r.frames_per_second = NAN;
+        if (options.reference) {
+          r.metrics = rt.evaluate(gt, settings[m], &gt, progress);
+        } else {
+          Metrics& x = r.metrics; // no ground truth: nothing to score
+          x.penetration = x.contact_error = x.foot_accuracy = x.position_error =
+              x.penetration_rate = NAN;
+        }
+        results[c].push_back(std::move(r));
+        continue;
+      }
+      results[c].push_back(rt.run(settings[m], progress, options));
     }
   }
   bar.finish();
@@ -170,7 +188,7 @@ int run(int argc, char** argv) {
       mean[m][k] = n ? s / n : NAN;
     }
     for (size_t c = 0; c < cases.size(); ++c)
-      fps[m] += results[c][m].frames_per_second;
+      fps[m] += results[c][m].frames_per_second; // NaN for `reference`
     fps[m] /= cases.size();
   }
 

@@ -133,21 +133,7 @@ RetargetResult Retargeter::run(const RetargetSettings& settings, const ProgressF
   }
   if (options.metrics && I.target.has_mesh() && first == 0 && last == n) {
     report_progress(progress, 0.85, "metrics");
-    MetricsCase mc;
-    mc.source = &I.source;
-    mc.source_rig = &I.source_rig;
-    mc.source_motion = &I.motion;
-    mc.target = &I.target;
-    mc.target_rig = &I.target_rig;
-    mc.result = &out;
-    mc.contacts = &I.contacts;
-    mc.correspondence = I.correspondence.empty() ? nullptr : &I.correspondence;
-    mc.reference = options.reference;
-    MetricsSettings ms;
-    ms.sigma = settings.weights.sigma;
-    ms.geodesic = settings.weights.geodesic;
-    ms.geodesic_strength = float(settings.weights.geodesic_strength);
-    r.metrics = compute_metrics(mc, ms, [&](double f, const std::string& s) {
+    r.metrics = evaluate(out, settings, options.reference, [&](double f, const std::string& s) {
       return !progress || progress(0.85 + 0.15 * f, s);
     });
     r.has_metrics = true;
@@ -157,6 +143,27 @@ RetargetResult Retargeter::run(const RetargetSettings& settings, const ProgressF
   r.motion = std::move(out);
   report_progress(progress, 1.0, "done");
   return r;
+}
+
+Metrics Retargeter::evaluate(const Motion& result, const RetargetSettings& settings,
+                             const Motion* reference, const ProgressFn& progress) const {
+  const Impl& I = *impl_;
+  if (!I.target.has_mesh()) throw Error(I.target.source_path, "metrics need a target mesh");
+  MetricsCase mc;
+  mc.source = &I.source;
+  mc.source_rig = &I.source_rig;
+  mc.source_motion = &I.motion;
+  mc.target = &I.target;
+  mc.target_rig = &I.target_rig;
+  mc.result = &result;
+  mc.contacts = &I.contacts;
+  mc.correspondence = I.correspondence.empty() ? nullptr : &I.correspondence;
+  mc.reference = reference;
+  MetricsSettings ms;
+  ms.sigma = settings.weights.sigma;
+  ms.geodesic = settings.weights.geodesic;
+  ms.geodesic_strength = float(settings.weights.geodesic_strength);
+  return compute_metrics(mc, ms, progress);
 }
 
 CanonPose Retargeter::solve_frame(const RetargetSettings& settings, int frame,

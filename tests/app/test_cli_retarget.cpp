@@ -193,6 +193,41 @@ TEST_CASE("eval and retarget measure the position error against a case's referen
   CHECK(copy["position_error"].get<double>() > 1e-7);
   CHECK(copy["position_error"].get<double>() < 0.01);
 
+  // `--methods reference` scores the ground truth itself: no position error against itself,
+  // the figures `tactile metrics` gives the same file; nothing for a case without one.
+  {
+    std::ofstream f(dir.file("two.json"));
+    f << "[{\"name\": \"clap\", \"source\": \"" << (assets / "motions/clap.glb").string()
+      << "\", \"target\": \"" << (assets / "characters/slim.glb").string()
+      << "\", \"reference\": \"" << (assets / "references/slim/clap.bvh").string()
+      << "\"}, {\"name\": \"no gt\", \"source\": \"" << (assets / "motions/clap.glb").string()
+      << "\", \"target\": \"" << (assets / "characters/child.glb").string() << "\"}]";
+  }
+  rc = run_command(tactile_cmd("eval --quiet --cases '" + dir.file("two.json") +
+                               "' --methods reference,copy --json '" + js + "'"),
+                   &log);
+  REQUIRE(rc == 0);
+  CHECK(log.find("| reference") != std::string::npos);
+  const auto r = read_json(js);
+  const auto& gt = r["cases"][0]["methods"]["reference"];
+  CHECK(gt["position_error"].get<double>() == 0.0);
+  CHECK(gt["penetration"].get<double>() <
+        r["cases"][0]["methods"]["copy"]["penetration"].get<double>());
+  CHECK(r["cases"][1]["methods"]["reference"]["penetration"].is_null());
+  CHECK(r["mean"]["reference"]["penetration"].get<double>() ==
+        Approx(gt["penetration"].get<double>()));
+  const std::string mj = dir.file("m.json");
+  REQUIRE(
+      run_command(
+          tactile_cmd("metrics --quiet --source '" + (assets / "motions/clap.glb").string() +
+                      "' --target '" + (assets / "characters/slim.glb").string() + "' --result '" +
+                      (assets / "references/slim/clap.bvh").string() + "' --json '" + mj + "'"),
+          &log) == 0);
+  const auto m = read_json(mj);
+  CHECK(gt["penetration"].get<double>() == Approx(m["penetration"].get<double>()).epsilon(1e-6));
+  CHECK(gt["contact_error"].get<double>() ==
+        Approx(m["contact_error"].get<double>()).epsilon(1e-6));
+
   // A reference that holds no motion is refused, naming the file; no output is left.
   const std::string out = dir.file("x.bvh");
   const std::string bad = (assets / "characters/slim.glb").string();
