@@ -31,7 +31,7 @@ int run(int argc, char** argv) {
   std::string out, checkpoint, csv, png, data;
   double minutes = NAN, lr = NAN;
   double lambda = NAN, beta = NAN, gamma = NAN, omega = NAN, rho = NAN, sigma = NAN;
-  double root_pull = NAN, root_weight = NAN, contact_windows = NAN;
+  double root_pull = NAN, root_weight = NAN, torso_weight = NAN, contact_windows = NAN;
   double geodesic_strength = NAN;
   std::string geodesic;
   int steps = -1, batch = -1, threads = -1, seed = 1, targets = -1, sources = -1, vertices = -1;
@@ -81,6 +81,9 @@ int run(int argc, char** argv) {
               "term)",
               &root_pull)
       .option("--root-weight", "X", "weight of E_weak's root term (the paper's: 1)", &root_weight)
+      .option("--torso-weight", "X",
+              "E_weak's rotation weight on the torso joints, times rho (the paper's: 1)",
+              &torso_weight)
       .option("--contact-windows", "P",
               "0..1: fraction of the windows drawn around a self-contact frame (default 0)",
               &contact_windows)
@@ -116,6 +119,7 @@ int run(int argc, char** argv) {
   set(sigma, o.weights.sigma);
   set(root_pull, o.weights.root_pull);
   set(root_weight, o.weights.root_weight);
+  set(torso_weight, o.weights.torso_weight);
   set(contact_windows, o.contact_windows);
   set(geodesic_strength, o.weights.geodesic_strength);
   if (!geodesic.empty()) {

@@ -22,6 +22,10 @@ void SettingsFlags::declare(ArgParser& p, bool with_method) {
               &root_pull)
       .option("--root-weight", "X",
               "weight of E_weak's root term (default 1000; the paper's E_weak: 1)", &root_weight)
+      .option("--torso-weight", "X",
+              "E_weak's rotation weight on the spine, neck and head as a multiple of "
+              "rho (default 10; the paper's: 1)",
+              &torso_weight)
       .option("--geodesic", "on|off", "geodesic weights of Eq. 5 in E_int", &geodesic)
       .option("--foot-anchor", "on|off",
               "E_foot measures a planted foot's displacement from where it was planted (on, "
@@ -60,6 +64,7 @@ RetargetSettings SettingsFlags::apply(RetargetSettings s) const {
   set(sigma, s.weights.sigma);
   set(root_pull, s.weights.root_pull);
   set(root_weight, s.weights.root_weight);
+  set(torso_weight, s.weights.torso_weight);
   set(geodesic_strength, s.weights.geodesic_strength);
   set(step, s.step);
   set(root_step, s.root_step);
@@ -119,6 +124,8 @@ void apply_setting(RetargetSettings& s, const std::string& kv) {
     number(f.root_pull);
   else if (key == "root_weight")
     number(f.root_weight);
+  else if (key == "torso_weight")
+    number(f.torso_weight);
   else if (key == "geodesic")
     f.geodesic = value;
   else if (key == "foot_anchor")
@@ -157,6 +164,7 @@ nlohmann::json settings_to_json(const RetargetSettings& s) {
           {"sigma", s.weights.sigma},
           {"root_pull", s.weights.root_pull},
           {"root_weight", s.weights.root_weight},
+          {"torso_weight", s.weights.torso_weight},
           {"geodesic", s.weights.geodesic},
           {"geodesic_strength", s.weights.geodesic_strength},
           {"foot_anchor", s.weights.foot_anchor},

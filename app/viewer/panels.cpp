@@ -103,6 +103,9 @@ void method_section(ViewerState& s) {
   help("end-effector velocity term E_ee");
   changed |= slider("rho", st.weights.rho, 0.0, 10000.0, true);
   help("joint rotations inside E_weak");
+  changed |= slider("torso weight", st.weights.torso_weight, 0.0, 100.0, true);
+  help("E_weak's rotation weight on the spine, neck and head, times rho (the paper's: "
+       "1)");
   changed |= slider("root pull", st.weights.root_pull, 0.0, 1.0, false, "%.2f");
   help("E_weak's root velocity target pulled back to the copy's root path (0 = the paper's)");
   changed |= slider("root weight", st.weights.root_weight, 0.0, 10000.0, true);

@@ -48,6 +48,7 @@ void validate(const RetargetSettings& s) {
   check("geodesic strength", w.geodesic_strength);
   check("root pull", w.root_pull);
   check("root weight", w.root_weight);
+  check("torso weight", w.torso_weight);
   if (w.root_pull > 1) throw Error("root pull must be within 0..1");
   check("step", s.step);
   check("root step", s.root_step);

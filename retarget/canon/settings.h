@@ -37,6 +37,13 @@ struct EnergyWeights {
   /// contact error; README "Root weight"). 1000 = lambda: a centimetre of root drift costs what
   /// a centimetre of contact gap does.
   double root_weight = 1000.0;
+  /// E_weak's rotation weight on the spine chain (Spine, Spine1, Spine2, Neck, Head:
+  /// energy::kTorsoJoints) as a multiple of rho; 1 = the paper's uniform term. Our extension: a
+  /// degree of spine bend moves the head and both arms as far as a degree at the shoulder moves
+  /// one hand, and at 1 ESO bent the chest to help a hand reach, off the ground truth's posture
+  /// (18 generated cases: head 0.77 cm^2, shoulders 0.3-0.6 from it on average, copy 0; README
+  /// "Torso weight"). The clavicles are not in it: they are how a bulky body's arms get out.
+  double torso_weight = 10.0;
   /// E_foot's velocity term against where the foot was planted (FrameInputs::foot_anchor)
   /// rather than against frame t-1 (the paper's Eq. 6): our extension, so a planted foot
   /// cannot skate a millimetre per frame under a pull the per-frame velocity barely prices.

@@ -480,9 +480,22 @@ Tensor e_foot(const TorchRig& rig, const Tensor& pos, const Tensor& prev_pos,
   return e_foot_from(rig, pos, from, k.foot_flags);
 }
 
-Tensor e_weak_rotation(const TorchRig& rig, const Tensor& local_b, const Tensor& local_a) {
+float weak_rotation_factor(int c, double torso) {
+  for (Canon t : kTorsoJoints)
+    if (ci(t) == c) return float(torso);
+  return 1.0f;
+}
+
+Tensor e_weak_rotation(const TorchRig& rig, const Tensor& local_b, const Tensor& local_a,
+                       double torso) {
   Tensor d = (local_b - local_a).pow(2).sum({-1, -2});
-  return rig.all_present ? d.sum(-1) : (d * rig.present_weight).sum(-1);
+  if (torso == 1) return rig.all_present ? d.sum(-1) : (d * rig.present_weight).sum(-1);
+  std::vector<float> f(kCanonCount);
+  for (int c = 0; c < kCanonCount; ++c)
+    f[c] = weak_rotation_factor(c, torso);
+  Tensor weight = torch::tensor(f);
+  if (!rig.all_present) weight = weight * rig.present_weight;
+  return (d * weight).sum(-1);
 }
 
 Tensor e_weak_root(const Tensor& root_velocity_b, const Tensor& root_velocity_a) {

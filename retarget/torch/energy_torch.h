@@ -147,9 +147,17 @@ Tensor e_foot(const TorchRig& rig, const Tensor& pos, const Tensor& prev_pos, co
 /// anchored joint's displacement is measured from its anchor instead of from prev_pos.
 Tensor e_foot(const TorchRig& rig, const Tensor& pos, const Tensor& prev_pos,
               const FrameConstants& k);
-/// rho-less first half of E_weak (Eq. 8): sum over present joints of ||R_B - R_A||_F^2.
+/// The joints whose E_weak rotation term EnergyWeights::torso_weight scales: the spine chain, whose
+/// rotations move the head and both arms (the shoulders move one arm: they stay at 1).
+inline constexpr Canon kTorsoJoints[] = {Canon::Spine, Canon::Spine1, Canon::Spine2, Canon::Neck,
+                                         Canon::Head};
+/// The factor of canonical joint c in E_weak's rotation term: `torso` for kTorsoJoints, else 1.
+float weak_rotation_factor(int c, double torso);
+/// rho-less first half of E_weak (Eq. 8): sum over present joints of ||R_B - R_A||_F^2, the
+/// kTorsoJoints' terms times `torso` (EnergyWeights::torso_weight; 1: the paper's).
 /// local_b, local_a [N, 22, 3, 3].
-Tensor e_weak_rotation(const TorchRig& rig, const Tensor& local_b, const Tensor& local_a);
+Tensor e_weak_rotation(const TorchRig& rig, const Tensor& local_b, const Tensor& local_a,
+                       double torso = 1.0);
 /// Second half of E_weak: ||o_B - o_A->B||^2; both [N, 3].
 Tensor e_weak_root(const Tensor& root_velocity_b, const Tensor& root_velocity_a);
 /// E_ee (Eq. 9): sum over kEnergyEndEffectors of ||(g_t - g_{t-1}) / h_B - source||^2;

@@ -171,7 +171,7 @@ double frame_energy(const FrameEnergyInputs& in, const float* local, const float
     const float* pw = rig.present_weight.data_ptr<float>();
     double sum = 0;
     for (int c = 0; c < kJ; ++c) {
-      const float m = rig.all_present ? 1.0f : pw[c];
+      const float m = (rig.all_present ? 1.0f : pw[c]) * weak_rotation_factor(c, w.torso_weight);
       if (m == 0) continue;
       for (int i = 0; i < 9; ++i) {
         const float d = local[c * 9 + i] - A[c * 9 + i];

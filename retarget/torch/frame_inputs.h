@@ -100,7 +100,7 @@ struct EnergyBreakdown {
   double j2j = 0;           ///< E_j2j, mean squared distance of the contact pairs (m^2)
   double penetration = 0;   ///< E_int, cone-field penalty of the colliding triangle pairs
   double foot = 0;          ///< E_foot
-  double weak_rotation = 0; ///< sum_j ||theta_B - theta_A||^2 (see energy_torch.h)
+  double weak_rotation = 0; ///< sum_j f_j ||R_B - R_A||^2 (f_j: torso_weight, energy_torch.h)
   double weak_root = 0;     ///< ||o_B - o_A->B||^2
   double ee = 0;            ///< E_ee
   double total = 0; ///< lambda j2j + beta int + gamma foot + rho rot + root_weight root + omega ee

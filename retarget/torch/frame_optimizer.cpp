@@ -236,7 +236,7 @@ struct FrameOptimizer::Impl {
     energy::Terms t;
     st.active.add_terms(rig, fk, t);
     if (st.any_foot && w.gamma > 0) t.foot = energy::e_foot(rig, fk.pos, st.prev_pos, st.k);
-    if (w.rho > 0) t.weak_rotation = energy::e_weak_rotation(rig, local, st.k.reference_rot);
+    if (w.rho > 0) t.weak_rotation = energy::e_weak_rotation(rig, local, st.k.reference_rot, w.torso_weight);
     t.weak_root = energy::e_weak_root(hips - st.prev_hips,
                                       energy::weak_root_target(st.k, st.prev_hips, w.root_pull));
     if (w.omega > 0) t.ee = energy::e_ee(rig, fk.pos, st.prev_pos, st.k.ee_velocity);
@@ -381,16 +381,16 @@ struct FrameOptimizer::Impl {
     stats = keep;
     energy::Terms t = terms(st, local, hips);
     auto val = [](const Tensor& x) { return x.defined() ? x.sum().item<double>() : 0.0; };
+    const EnergyWeights& w = settings.weights;
     EnergyBreakdown b;
     b.j2j = val(t.j2j);
     b.penetration = val(t.penetration);
     // Terms skipped for zero weight are still reported.
     energy::CanonFk fk = energy::canon_fk(rig, local, hips);
     b.foot = val(energy::e_foot(rig, fk.pos, st.prev_pos, st.k));
-    b.weak_rotation = val(energy::e_weak_rotation(rig, local, st.k.reference_rot));
+    b.weak_rotation = val(energy::e_weak_rotation(rig, local, st.k.reference_rot, w.torso_weight));
     b.weak_root = val(t.weak_root);
     b.ee = val(energy::e_ee(rig, fk.pos, st.prev_pos, st.k.ee_velocity));
-    const EnergyWeights& w = settings.weights;
     b.total = w.lambda * b.j2j + w.beta * b.penetration + w.gamma * b.foot +
               w.rho * b.weak_rotation + w.root_weight * b.weak_root + w.omega * b.ee;
     b.colliding_pairs = st.colliding;

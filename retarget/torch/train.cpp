@@ -111,7 +111,8 @@ nlohmann::json weights_json(const EnergyWeights& w) {
           {"geodesic", w.geodesic},
           {"geodesic_strength", w.geodesic_strength},
           {"root_pull", w.root_pull},
-          {"root_weight", w.root_weight}};
+          {"root_weight", w.root_weight},
+          {"torso_weight", w.torso_weight}};
 }
 
 nlohmann::json sizes_json(const NetworkArchitecture& a) {
@@ -257,7 +258,7 @@ public:
       }
     }
     if (w.gamma > 0) terms.foot = energy::e_foot(trig, fk.pos, prev_pos, k.foot_flags);
-    terms.weak_rotation = energy::e_weak_rotation(trig, local, k.reference_rot);
+    terms.weak_rotation = energy::e_weak_rotation(trig, local, k.reference_rot, w.torso_weight);
     terms.weak_root = energy::e_weak_root(vel, energy::weak_root_target(k, prev_hips, w.root_pull));
     terms.ee = energy::e_ee(trig, fk.pos, prev_pos, k.ee_velocity);
     Tensor loss = energy::e_full(terms, w).mean();

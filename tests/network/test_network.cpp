@@ -338,13 +338,14 @@ TEST_CASE("ESO decodes its best iterate by the true E_full(t)", "[network]") {
   auto in = inputs_with_hands_touching(s, t);
   const std::string w = default_network_weights();
   int overshoots = 0;
-  for (double step : {0.3, 1.0, 3.0, 10.0, 30.0}) {
+  for (double step : {0.3, 1.0, 3.0, 10.0, 30.0, 100.0, 300.0}) {
     RetargetSettings st;
     st.method = Method::NetworkEso;
     st.iterations = 30;
     st.step = step;
     st.root_step = 0.1;         // the root moves at a tenth of alpha: it overshoots too
     st.weights.root_weight = 1; // the paper's E_weak: at 1000 the root barely moves
+    st.weights.torso_weight = 1;
     EsoOptions last_o, best_o;
     last_o.keep_best = false;
     NetworkRetargeter last(w, s.srig, s.target, s.trig, nullptr, last_o),

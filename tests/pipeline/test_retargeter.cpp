@@ -259,13 +259,17 @@ TEST_CASE("a planted foot stays where it was planted", "[pipeline]") {
   };
   RetargetSettings s;
   s.method = Method::NetworkEso;
+  // The paper's E_weak (root weight 1), under which the body slid: the default root weight
+  // (1000) holds the hips near the copy's path by itself (the next test).
+  s.weights.root_weight = 1;
   const RetargetResult anchored = rt.run(s);
   s.weights.foot_anchor = false;
   const RetargetResult paper = rt.run(s);
   const float a = largest_slide(anchored), p = largest_slide(paper);
   INFO("largest slide of a planted foot: anchored " << a << " m, paper's E_foot " << p << " m");
   CHECK(a < 0.015f);
-  CHECK(p > 0.02f); // 2.6 cm at the default root weight (1000), 5 cm at the paper's (1)
+  CHECK(p > 0.02f); // the shipped network: 4.5 mm and 2.4 cm
+  CHECK(p > 3 * a);
   CHECK(anchored.metrics.foot_accuracy == 1.0);
 }
 

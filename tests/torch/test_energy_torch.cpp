@@ -247,6 +247,20 @@ TEST_CASE("each energy term matches a hand-computed value", "[torch]") {
     CHECK(
         en::e_weak_rotation(tr2, en::pose_rotations({b}), en::pose_rotations({a})).item<float>() ==
         0.0f);
+    // The torso weight scales the spine, neck and head, not the shoulders and limbs.
+    const float one = 8 * std::pow(std::sin(angle / 2), 2);
+    CHECK(en::e_weak_rotation(tr, en::pose_rotations({b}), en::pose_rotations({a}), 10.0)
+              .item<float>() == Approx(one).epsilon(1e-4));
+    CanonPose limb;
+    limb.local[ci(Canon::LeftForeArm)] = b.local[ci(Canon::LeftShoulder)];
+    CHECK(en::e_weak_rotation(tr, en::pose_rotations({limb}), en::pose_rotations({a}), 10.0)
+              .item<float>() == Approx(one).epsilon(1e-4));
+    CanonPose spine = limb;
+    spine.local[ci(Canon::Spine1)] = b.local[ci(Canon::LeftShoulder)];
+    CHECK(en::e_weak_rotation(tr2, en::pose_rotations({spine}), en::pose_rotations({a}), 3.0)
+              .item<float>() == Approx(4 * one).epsilon(1e-4)); // a rig without a shoulder
+    CHECK(en::e_weak_rotation(tr, en::pose_rotations({spine}), en::pose_rotations({a}), 3.0)
+              .item<float>() == Approx(4 * one).epsilon(1e-4));
     Tensor r = en::e_weak_root(torch::tensor({{1.f, 2.f, 3.f}}), torch::tensor({{0.f, 2.f, 1.f}}));
     CHECK(r.item<float>() == Approx(5.0));
   }

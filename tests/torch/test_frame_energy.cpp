@@ -79,7 +79,8 @@ struct Scene {
     en::Terms t;
     active.add_terms(tr, fk, t);
     if (w.gamma > 0) t.foot = en::e_foot(tr, fk.pos, prev_pos, k);
-    if (w.rho > 0) t.weak_rotation = en::e_weak_rotation(tr, local, k.reference_rot);
+    if (w.rho > 0)
+      t.weak_rotation = en::e_weak_rotation(tr, local, k.reference_rot, w.torso_weight);
     t.weak_root = en::e_weak_root(o, en::weak_root_target(k, prev_hips, w.root_pull));
     if (w.omega > 0) t.ee = en::e_ee(tr, fk.pos, prev_pos, k.ee_velocity);
     return t;
@@ -102,7 +103,7 @@ TEST_CASE("fused frame energy equals the op-based E_full, terms and gradients", 
   partial.joint[ci(Canon::LeftToeBase)] = -1;
   EnergyWeights all;
   all.lambda = 1000, all.beta = 2, all.gamma = 100, all.rho = 10, all.omega = 3;
-  all.root_pull = 0.5;
+  all.root_pull = 0.5, all.torso_weight = 3;
   EnergyWeights some = all;
   some.lambda = 0, some.omega = 0, some.rho = 0, some.root_weight = 7;
   EnergyWeights no_int = all;
