@@ -18,8 +18,8 @@ namespace tactile::cli {
 struct SettingsFlags {
   std::string method;
   double lambda = NAN, beta = NAN, gamma = NAN, omega = NAN, rho = NAN, sigma = NAN;
-  double geodesic_strength = NAN, root_pull = NAN, root_weight = NAN, torso_weight = NAN, step = NAN, root_step = NAN,
-         fps = NAN;
+  double geodesic_strength = NAN, root_pull = NAN, root_weight = NAN, torso_weight = NAN,
+         step = NAN, root_step = NAN, fps = NAN;
   std::string geodesic, foot_anchor;
   int iters = -1;
   int redetect = INT_MIN; ///< unset
@@ -33,7 +33,8 @@ struct SettingsFlags {
 
 /// The keys apply_setting takes, for help texts and errors.
 inline constexpr const char* kSettingKeys =
-    "method, lambda, beta, gamma, omega, rho, sigma, root_pull, root_weight, torso_weight, geodesic (on/off), "
+    "method, lambda, beta, gamma, omega, rho, sigma, root_pull, root_weight, torso_weight, "
+    "geodesic (on/off), "
     "geodesic_strength, foot_anchor (on/off), iters, step, root_step, redetect, fps";
 
 /// A `key=value` setting (the viewer's --set), one of kSettingKeys. Throws UsageError when

@@ -172,7 +172,8 @@ struct NetworkRetargeter::Impl {
     energy::Terms t;
     a.add_terms(rig, fk, t);
     if (feet && w.gamma > 0) t.foot = energy::e_foot(rig, fk.pos, pprev, k);
-    if (w.rho > 0) t.weak_rotation = energy::e_weak_rotation(rig, local, k.reference_rot, w.torso_weight);
+    if (w.rho > 0)
+      t.weak_rotation = energy::e_weak_rotation(rig, local, k.reference_rot, w.torso_weight);
     t.weak_root = energy::e_weak_root(o, energy::weak_root_target(k, prev_hips, w.root_pull));
     if (w.omega > 0) t.ee = energy::e_ee(rig, fk.pos, pprev, k.ee_velocity);
     return energy::e_full(t, w).sum();

@@ -236,7 +236,8 @@ struct FrameOptimizer::Impl {
     energy::Terms t;
     st.active.add_terms(rig, fk, t);
     if (st.any_foot && w.gamma > 0) t.foot = energy::e_foot(rig, fk.pos, st.prev_pos, st.k);
-    if (w.rho > 0) t.weak_rotation = energy::e_weak_rotation(rig, local, st.k.reference_rot, w.torso_weight);
+    if (w.rho > 0)
+      t.weak_rotation = energy::e_weak_rotation(rig, local, st.k.reference_rot, w.torso_weight);
     t.weak_root = energy::e_weak_root(hips - st.prev_hips,
                                       energy::weak_root_target(st.k, st.prev_hips, w.root_pull));
     if (w.omega > 0) t.ee = energy::e_ee(rig, fk.pos, st.prev_pos, st.k.ee_velocity);
