@@ -46,8 +46,8 @@ int run_demo(int argc, char** argv) {
               "motion (assets/motions/) onto a generated target (assets/characters/). With a\n"
               "display: the viewer, already retargeted. Without one (or with --offscreen):\n"
               "copy beside the method rendered to --out, then the metrics table and the path.\n"
-              "The method defaults to optimize, the best on both penetration and contact error\n"
-              "in the README's evaluation (network+eso is the paper's method: --method).");
+              "The method defaults to network+eso, the paper's method (the lowest contact and\n"
+              "position error in the README's evaluation; optimize penetrates least: --method).");
   p.option("--out", "OUT.mp4", "offscreen video (default demo.mp4 in the current folder)", &out)
       .option("--method", "M", "the method shown beside copy", &method)
       .option("--motion", "NAME", "bundled motion (default hands-on-hips)", &motion)
@@ -64,7 +64,7 @@ int run_demo(int argc, char** argv) {
   for (const fs::path& f : {source, tgt})
     if (!fs::exists(f))
       throw Error(f.string(), "bundled asset missing (regenerate with ./tactile.sh assets)");
-  if (method.empty()) method = "optimize";
+  if (method.empty()) method = "network+eso";
 
   if (have_display() && !offscreen) {
     std::fprintf(stderr, "tactile demo: opening the viewer on %s -> %s (%s)\n",
