@@ -480,20 +480,20 @@ Tensor e_foot(const TorchRig& rig, const Tensor& pos, const Tensor& prev_pos,
   return e_foot_from(rig, pos, from, k.foot_flags);
 }
 
-float weak_rotation_factor(int c, double torso) {
+std::array<float, kCanonCount> weak_rotation_factors(double torso) {
+  std::array<float, kCanonCount> f;
+  f.fill(1.0f);
   for (Canon t : kTorsoJoints)
-    if (ci(t) == c) return float(torso);
-  return 1.0f;
+    f[ci(t)] = float(torso);
+  return f;
 }
 
 Tensor e_weak_rotation(const TorchRig& rig, const Tensor& local_b, const Tensor& local_a,
                        double torso) {
   Tensor d = (local_b - local_a).pow(2).sum({-1, -2});
   if (torso == 1) return rig.all_present ? d.sum(-1) : (d * rig.present_weight).sum(-1);
-  std::vector<float> f(kCanonCount);
-  for (int c = 0; c < kCanonCount; ++c)
-    f[c] = weak_rotation_factor(c, torso);
-  Tensor weight = torch::tensor(f);
+  const std::array<float, kCanonCount> f = weak_rotation_factors(torso);
+  Tensor weight = torch::tensor(std::vector<float>(f.begin(), f.end()));
   if (!rig.all_present) weight = weight * rig.present_weight;
   return (d * weight).sum(-1);
 }

@@ -151,8 +151,8 @@ Tensor e_foot(const TorchRig& rig, const Tensor& pos, const Tensor& prev_pos,
 /// rotations move the head and both arms (the shoulders move one arm: they stay at 1).
 inline constexpr Canon kTorsoJoints[] = {Canon::Spine, Canon::Spine1, Canon::Spine2, Canon::Neck,
                                          Canon::Head};
-/// The factor of canonical joint c in E_weak's rotation term: `torso` for kTorsoJoints, else 1.
-float weak_rotation_factor(int c, double torso);
+/// The factor of each canonical joint in E_weak's rotation term: `torso` for kTorsoJoints, else 1.
+std::array<float, kCanonCount> weak_rotation_factors(double torso);
 /// rho-less first half of E_weak (Eq. 8): sum over present joints of ||R_B - R_A||_F^2, the
 /// kTorsoJoints' terms times `torso` (EnergyWeights::torso_weight; 1: the paper's).
 /// local_b, local_a [N, 22, 3, 3].

@@ -169,9 +169,10 @@ double frame_energy(const FrameEnergyInputs& in, const float* local, const float
   if (w.rho != 0) {
     const float* A = k.reference_rot.data_ptr<float>();
     const float* pw = rig.present_weight.data_ptr<float>();
+    const std::array<float, kCanonCount> factor = weak_rotation_factors(w.torso_weight);
     double sum = 0;
     for (int c = 0; c < kJ; ++c) {
-      const float m = (rig.all_present ? 1.0f : pw[c]) * weak_rotation_factor(c, w.torso_weight);
+      const float m = (rig.all_present ? 1.0f : pw[c]) * factor[c];
       if (m == 0) continue;
       for (int i = 0; i < 9; ++i) {
         const float d = local[c * 9 + i] - A[c * 9 + i];
@@ -194,8 +195,7 @@ double frame_energy(const FrameEnergyInputs& in, const float* local, const float
     }
     t.weak_root = sum;
   }
-  t.total = w.lambda * t.j2j + w.beta * t.penetration + w.gamma * t.foot + w.rho * t.weak_rotation +
-            w.root_weight * t.weak_root + w.omega * t.ee;
+  t.total = weighted_total(t, w);
   if (terms) *terms = t;
   return t.total;
 }

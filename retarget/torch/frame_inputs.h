@@ -8,6 +8,7 @@
 #pragma once
 
 #include "retarget/canon/canon_rig.h"
+#include "retarget/canon/settings.h"
 
 #include <array>
 #include <cstdint>
@@ -96,6 +97,14 @@ private:
 };
 
 /// Each term of E_full(t) for one pose, unweighted, and the weighted total.
+/// E_full(t) from its term values: lambda j2j + beta int + gamma foot + rho rot + root_weight
+/// root + omega ee, for EnergyBreakdown and energy::FrameEnergyTerms (energy::e_full is the
+/// same sum on tensors).
+template <class Terms> double weighted_total(const Terms& t, const EnergyWeights& w) {
+  return w.lambda * t.j2j + w.beta * t.penetration + w.gamma * t.foot + w.rho * t.weak_rotation +
+         w.root_weight * t.weak_root + w.omega * t.ee;
+}
+
 struct EnergyBreakdown {
   double j2j = 0;           ///< E_j2j, mean squared distance of the contact pairs (m^2)
   double penetration = 0;   ///< E_int, cone-field penalty of the colliding triangle pairs

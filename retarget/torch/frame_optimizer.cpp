@@ -392,8 +392,7 @@ struct FrameOptimizer::Impl {
     b.weak_rotation = val(energy::e_weak_rotation(rig, local, st.k.reference_rot, w.torso_weight));
     b.weak_root = val(t.weak_root);
     b.ee = val(energy::e_ee(rig, fk.pos, st.prev_pos, st.k.ee_velocity));
-    b.total = w.lambda * b.j2j + w.beta * b.penetration + w.gamma * b.foot +
-              w.rho * b.weak_rotation + w.root_weight * b.weak_root + w.omega * b.ee;
+    b.total = weighted_total(b, w);
     b.colliding_pairs = st.colliding;
     b.contact_pairs = int(in.contacts.size());
     return b;
