@@ -177,6 +177,7 @@ int run(int argc, char** argv) {
   // Means over cases (NaN values, e.g. no contact frames, are left out of a mean).
   std::vector<std::array<double, 5>> mean(settings.size());
   std::vector<double> fps(settings.size(), 0);
+  std::vector<int> scored(settings.size(), 0); // cases with figures (`reference`: with one)
   for (size_t m = 0; m < settings.size(); ++m) {
     for (int k = 0; k < 5; ++k) {
       double s = 0;
@@ -186,6 +187,7 @@ int run(int argc, char** argv) {
         if (!std::isnan(v)) s += v, ++n;
       }
       mean[m][k] = n ? s / n : NAN;
+      if (k == 0) scored[m] = n;
     }
     for (size_t c = 0; c < cases.size(); ++c)
       fps[m] += results[c][m].frames_per_second; // NaN for `reference`
@@ -198,6 +200,8 @@ int run(int argc, char** argv) {
      << "|---|---|---|---|---|---|---|\n";
   for (size_t m = 0; m < settings.size(); ++m) {
     md << "| " << methods[m];
+    if (scored[m] < int(cases.size()))
+      md << " (" << scored[m] << " of " << cases.size() << " cases)";
     for (int k = 0; k < 5; ++k)
       md << " | " << fmt(mean[m][k]);
     md << " | " << fmt_fps(fps[m]) << " |\n";
@@ -223,6 +227,7 @@ int run(int argc, char** argv) {
       for (int k = 0; k < 5; ++k)
         row[kKeys[k]] = std::isnan(mean[m][k]) ? nlohmann::json() : nlohmann::json(mean[m][k]);
       row["frames_per_second"] = fps[m];
+      row["cases_scored"] = scored[m];
       j["mean"][methods[m]] = row;
     }
     for (size_t c = 0; c < cases.size(); ++c) {

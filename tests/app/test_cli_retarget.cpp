@@ -214,6 +214,9 @@ TEST_CASE("eval and retarget measure the position error against a case's referen
   CHECK(gt["penetration"].get<double>() <
         r["cases"][0]["methods"]["copy"]["penetration"].get<double>());
   CHECK(r["cases"][1]["methods"]["reference"]["penetration"].is_null());
+  CHECK(log.find("| reference (1 of 2 cases)") != std::string::npos); // its mean covers one
+  CHECK(r["mean"]["reference"]["cases_scored"].get<int>() == 1);
+  CHECK(r["mean"]["copy"]["cases_scored"].get<int>() == 2);
   CHECK(r["mean"]["reference"]["penetration"].get<double>() ==
         Approx(gt["penetration"].get<double>()));
   const std::string mj = dir.file("m.json");
