@@ -157,6 +157,36 @@ std::string decide_conventions(const bvh::File& f, Rig& rig, double unit_guess) 
          " over the clip, absolute channels would put them at " + m(low_abs) + ")";
 }
 
+/// The height to add to the rest translation of the roots so that the rest pose stands on the
+/// floor the clip stands on (bvh_import.h, "Rest height"), in file units; 0 when no lift applies.
+/// `why` receives the warning.
+double rest_lift(const bvh::File& f, const Rig& rig, double clip_height, double unit,
+                 std::string& why) {
+  for (size_t j = 0; j < f.joints.size(); ++j)
+    if (f.joints[j].parent < 0 && (f.joints[j].offset.norm() > 0 || !rig.has_position(int(j))))
+      return 0;
+  // Rest pose: no rotations, the OFFSETs as translations.
+  std::vector<double> y(f.joints.size(), 0.0);
+  double lo = std::numeric_limits<double>::max(), hi = -lo;
+  for (size_t j = 0; j < f.joints.size(); ++j) {
+    const bvh::Joint& jt = f.joints[j];
+    y[j] = (jt.parent >= 0 ? y[size_t(jt.parent)] : 0.0) + jt.offset.y();
+    hi = std::max(hi, y[j]);
+    if (jt.parent >= 0 || f.joints.size() == 1) lo = std::min(lo, y[j]);
+  }
+  // Only an upright rest pose (not the lying CC_Base ones) whose feet miss the clip's floor by
+  // more than a tenth of the figure.
+  if (!(clip_height > 0) || hi - lo < 0.5 * clip_height) return 0;
+  const double floor = lowest_y(f, rig);
+  const double lift = floor - lo;
+  if (std::abs(lift) <= 0.1 * clip_height) return 0;
+  why = "BVH rest pose: the root OFFSET is zero, which put the rest pose's feet " +
+        fmt("%.2f m", std::abs(lift) * unit) + (lift > 0 ? " below" : " above") +
+        " the floor the clip stands on (its lowest joint, y = " + fmt("%.2f m", floor * unit) +
+        "); the rest pose's root was moved to stand on it";
+  return lift;
+}
+
 struct Extent {
   double height = 0;   ///< largest vertical joint extent over the sampled frames
   double z_extent = 0; ///< Z extent on that frame
@@ -283,6 +313,9 @@ Asset load_bvh_text(std::string_view text, const std::string& path, const LoadOp
                              " times longer along Z than along Y on its tallest frame: the "
                              "file may be Z-up (it was not rotated)");
   if (std::string w = tpose_warning(f, rig); !w.empty()) asset.warnings.push_back(w);
+  std::string lift_msg;
+  const double lift = rest_lift(f, rig, ext.height, unit, lift_msg);
+  if (lift != 0) asset.warnings.push_back(lift_msg);
 
   // Tactile joints: every ROOT/JOINT, End Sites with a non-zero OFFSET.
   const std::string stem = std::filesystem::path(path).stem().string();
@@ -315,6 +348,7 @@ Asset load_bvh_text(std::string_view text, const std::string& path, const LoadOp
     s.parents.push_back(par ? to_tactile[jt.parent] : -1);
     Transform t;
     t.translation = (jt.offset * unit).cast<float>();
+    if (!par) t.translation.y() += float(lift * unit);
     s.rest.push_back(t);
   }
   s.validate();

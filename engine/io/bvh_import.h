@@ -29,6 +29,15 @@
 //  taken when the channel values stay nearer to the OFFSET than to zero. Missing position axes
 //  (e.g. only Yposition) keep the OFFSET's value.
 //
+// Rest height. A root with a zero OFFSET and position channels (the cgspeed CMU files) gives a
+// rest pose with the hips at the origin and the feet a leg length below the floor the clip
+// stands on. Everything that measures the motion from its rest pose (the hips' height over the
+// ground, foot contacts, the copy's hips) then sees the figure floating a leg length up. So when
+// the rest pose is upright (its vertical extent is at least half the figure's) and its lowest
+// joint misses the clip's floor (the lowest non-root joint over the whole clip, as above) by more
+// than a tenth of the figure's height, the roots' rest translation is moved up or down to stand
+// on that floor, with a warning. The motion's channels are not changed.
+//
 // Units. LoadOptions::bvh_scale (metres per file unit) when > 0. Otherwise: the figure's
 // vertical joint extent (all joints and End Sites, y max - y min) is measured on up to 64 frames
 // spread over the clip and the largest value is taken (the tallest pose: a standing person, not a

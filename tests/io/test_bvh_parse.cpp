@@ -151,13 +151,15 @@ TEST_CASE("BVH: zero End Sites are dropped, duplicate names made unique", "[io]"
   CHECK(has_warning(a, "duplicate joint name 'Chest' renamed 'Chest_2'"));
 }
 
-TEST_CASE("BVH: root position convention is chosen by where the feet land", "[io]") {
-  // Hips 90 cm above the floor in the OFFSET; legs 85 cm + a 5 cm foot End Site.
-  auto file = [](const std::string& y) {
-    return std::string(R"(HIERARCHY
+namespace {
+// A hips joint with a leg of 85 cm and a 5 cm foot End Site, the root OFFSET at `root_y`, two
+// frames with the root channels at (0, y0, 0) and (10, y1, 0), no rotation.
+std::string leg_bvh(const std::string& root_y, const std::string& y0, const std::string& y1) {
+  return std::string(R"(HIERARCHY
 ROOT Hips
 {
-  OFFSET 0 90 0
+  OFFSET 0 )") +
+         root_y + R"( 0
   CHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation
   JOINT Leg
   {
@@ -177,9 +179,14 @@ ROOT Hips
 MOTION
 Frames: 2
 Frame Time: 0.0333333
-)") + "0 " +
-           y + " 0 0 0 0 0 0 0 0 0 0\n" + "10 " + y + " 0 0 0 0 0 0 0 0 0 0\n";
-  };
+)" + "0 " +
+         y0 + " 0 0 0 0 0 0 0 0 0 0\n" + "10 " + y1 + " 0 0 0 0 0 0 0 0 0 0\n";
+}
+} // namespace
+
+TEST_CASE("BVH: root position convention is chosen by where the feet land", "[io]") {
+  // Hips 90 cm above the floor in the OFFSET.
+  auto file = [](const std::string& y) { return leg_bvh("90", y, y); };
   LoadOptions o;
   o.bvh_scale = 0.01f;
   TempDir d;
@@ -197,6 +204,32 @@ Frame Time: 0.0333333
     CHECK(has_warning(a, "absolute channels assumed"));
     CHECK(world(a, 1, "Hips").isApprox(Vec3(0.10f, 0.915f, 0), 1e-5f));
     CHECK(a.character.skeleton.rest[0].translation.isApprox(Vec3(0, 0.90f, 0)));
+  }
+}
+
+TEST_CASE("BVH: a zero root OFFSET gets the rest height of the clip's floor", "[io]") {
+  // The cgspeed convention: ROOT OFFSET 0, the hips' height only in the channels.
+  auto file = [](const std::string& y0, const std::string& y1) { return leg_bvh("0", y0, y1); };
+  LoadOptions o;
+  o.bvh_scale = 0.01f;
+  TempDir d;
+  {
+    // Standing on y = 0 with the hips at 92 cm, then 100 cm: the rest pose stands on that floor
+    // (its foot End Site on the clip's lowest joint, 2 cm up), the motion is unchanged.
+    Asset a = load_bvh(write(d, "cgspeed.bvh", file("92", "100")), o);
+    CHECK(has_warning(a, "BVH rest pose: the root OFFSET is zero"));
+    CHECK(a.character.skeleton.rest[0].translation.isApprox(Vec3(0, 0.92f, 0), 1e-5f));
+    CHECK(world(a, 0, "Hips").isApprox(Vec3(0, 0.92f, 0), 1e-5f));
+    CHECK(world(a, 1, "Hips").isApprox(Vec3(0.10f, 1.0f, 0), 1e-5f));
+    const std::vector<Mat4> rest = a.character.skeleton.rest_world();
+    CHECK(rest[size_t(a.character.skeleton.find("Shin_End"))](1, 3) == Approx(0.02).margin(1e-5));
+  }
+  {
+    // A clip whose floor is a leg length below the hips' origin already agrees with the rest
+    // pose: nothing moves, no warning.
+    Asset a = load_bvh(write(d, "origin.bvh", file("0", "3")), o);
+    CHECK_FALSE(has_warning(a, "BVH rest pose"));
+    CHECK(a.character.skeleton.rest[0].translation.norm() == 0.0f);
   }
 }
 

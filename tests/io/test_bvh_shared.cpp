@@ -102,12 +102,13 @@ TEST_CASE("BVH: the five evaluation clips stand on the ground on frame 0", "[io]
     const char* head; // a head joint
     const char* unit; // expected unit message
     bool tpose;       // T-pose first frame
+    bool lifted;      // zero root OFFSET: the rest pose is lifted onto the clip's floor
   } clips[] = {
-      {"cmu_02_10_wash_self", 1323, 60, "CC_Base_Hip", "CC_Base_Head", "centimetres", false},
-      {"cmu_02_01_walk", 171, 60, "CC_Base_Hip", "CC_Base_Head", "centimetres", false},
-      {"cmu_13_14_laugh", 2425, 120, "hip", "head", "centimetres", true},
-      {"cmu_16_36_run", 190, 120, "hip", "head", "centimetres", true},
-      {"cmu_131_01_start_walk_stop", 994, 120, "Hips", "Head", "CMU units", false},
+      {"cmu_02_10_wash_self", 1323, 60, "CC_Base_Hip", "CC_Base_Head", "centimetres", false, false},
+      {"cmu_02_01_walk", 171, 60, "CC_Base_Hip", "CC_Base_Head", "centimetres", false, false},
+      {"cmu_13_14_laugh", 2425, 120, "hip", "head", "centimetres", true, true},
+      {"cmu_16_36_run", 190, 120, "hip", "head", "centimetres", true, true},
+      {"cmu_131_01_start_walk_stop", 994, 120, "Hips", "Head", "CMU units", false, true},
   };
   for (const Clip& c : clips) {
     INFO(c.file);
@@ -117,6 +118,16 @@ TEST_CASE("BVH: the five evaluation clips stand on the ground on frame 0", "[io]
     CHECK(m.fps == c.fps);
     CHECK(has_warning(a, std::string(c.unit) + " assumed"));
     CHECK(has_warning(a, "frame 0 looks like a T-pose") == c.tpose);
+    CHECK(has_warning(a, "BVH rest pose: the root OFFSET is zero") == c.lifted);
+    if (c.lifted) {
+      // The rest pose stands on the floor as frame 0 does (it was a leg length below it).
+      const std::vector<Mat4> rest = a.character.skeleton.rest_world();
+      float lowest = 1e9f;
+      for (int j = 0; j < a.character.skeleton.size(); ++j)
+        if (a.character.skeleton.parents[j] >= 0) lowest = std::min(lowest, rest[size_t(j)](1, 3));
+      CHECK(lowest > -0.05f);
+      CHECK(lowest < 0.15f);
+    }
     auto p = joint_positions_all(a.character.skeleton, m);
     Frame e = frame_extent(a.character.skeleton, p, 0);
     CHECK(e.lowest > -0.05f);
