@@ -164,7 +164,7 @@ RetargetSettings settings_from_prefs(const nlohmann::json& stored) {
 int run(int argc, char** argv) {
   viewer::ViewerOptions o;
   std::vector<std::string> sets;
-  bool no_prefs = false, no_vsync = false;
+  bool no_prefs = false, no_vsync = false, defaults = false;
   SettingsFlags sf;
   ArgParser p("view",
               "[--source S] [--motion M | --clip C] [--target T ...] [--set key=value ...] "
@@ -174,8 +174,9 @@ int run(int argc, char** argv) {
               "sliders. With no arguments: the bundled defaults (assets/, else shared data).\n"
               "Needs a display (DISPLAY; under no display use xvfb-run or `tactile render`).\n"
               "Settings start from the last session's (~/.config/tactile/viewer.json, or\n"
-              "$TACTILE_VIEWER_CONFIG), then the flags. --frames N renders N frames once loaded\n"
-              "and exits (with --screenshot: a PNG of the last one; exit 1 if an error showed).\n"
+              "$TACTILE_VIEWER_CONFIG; --defaults: the shipped ones), then the flags.\n"
+              "--frames N renders N frames once loaded and exits (with --screenshot: a PNG of\n"
+              "the last one; exit 1 if an error showed).\n"
               "Keys: space play/pause, left/right step (shift: 10), home/end, F frame all,\n"
               "1 front, 2 back, 3 side, 7 top, Tab hide/show the panels; drag orbit,\n"
               "right-drag pan, wheel zoom.");
@@ -195,7 +196,11 @@ int run(int argc, char** argv) {
       .option("--samples", "N", "window MSAA samples (default 0: fastest under llvmpipe)",
               &o.samples)
       .flag("--no-vsync", "draw as fast as possible", &no_vsync)
-      .flag("--no-prefs", "neither read nor save the stored viewer settings", &no_prefs);
+      .flag("--no-prefs", "neither read nor save the stored viewer settings", &no_prefs)
+      .flag("--defaults",
+            "start from the shipped weights and solver settings, not the stored ones (the "
+            "method and weights file stay; the Defaults button does the same)",
+            &defaults);
   sf.declare(p, true);
   if (!p.parse(argc, argv)) return 0;
   if (o.frames < 0) throw UsageError("--frames must be positive");
@@ -211,7 +216,9 @@ int run(int argc, char** argv) {
     for (const auto& w : warnings)
       std::fprintf(stderr, "tactile view: warning: %s\n", w.c_str());
   }
-  RetargetSettings s = sf.apply(settings_from_prefs(o.prefs.settings));
+  RetargetSettings stored = settings_from_prefs(o.prefs.settings);
+  if (defaults) stored = with_default_tuning(stored);
+  RetargetSettings s = sf.apply(stored);
   for (const auto& kv : sets)
     apply_setting(s, kv);
   try {

@@ -89,6 +89,12 @@ void method_section(ViewerState& s) {
       }
     ImGui::EndCombo();
   }
+  if (ImGui::Button("Defaults")) {
+    st = with_default_tuning(st);
+    changed = true;
+  }
+  help("the shipped energy weights and solver settings (the viewer remembers the last ones, "
+       "also those given with --set); the method and the weights file stay");
   ImGui::TextDisabled("energy weights");
   changed |= slider("lambda", st.weights.lambda, 0.0, 10000.0, true);
   help("self-contact term E_j2j");

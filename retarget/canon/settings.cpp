@@ -32,6 +32,14 @@ Method parse_method(const std::string& name) {
               "' (known: copy, copy-ik, optimize, network, network+eso, network+ik)");
 }
 
+RetargetSettings with_default_tuning(const RetargetSettings& s) {
+  RetargetSettings d;
+  d.method = s.method;
+  d.fps = s.fps;
+  d.network_weights = s.network_weights;
+  return d;
+}
+
 void validate(const RetargetSettings& s) {
   auto check = [](const char* name, double v) {
     if (!std::isfinite(v)) throw Error(std::string(name) + " must be a finite number");

@@ -115,5 +115,9 @@ int redetect_of(const RetargetSettings& s);
 int redetect_interval(int override_every, const RetargetSettings& s);
 /// Throws tactile::Error with a clear message on negative weights, zero iterations, NaN, etc.
 void validate(const RetargetSettings& s);
+/// `s` with the shipped energy weights and solver settings (iterations, steps, re-detection)
+/// and the user's choices kept: method, output frame rate, network weights file. The viewer's
+/// "Defaults" button.
+RetargetSettings with_default_tuning(const RetargetSettings& s);
 
 } // namespace tactile

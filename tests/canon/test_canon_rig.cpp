@@ -178,3 +178,30 @@ TEST_CASE("Settings are validated with clear messages", "[canon]") {
   CHECK_THROWS_WITH(parse_method("magic"), Catch::Contains("unknown method"));
   CHECK(parse_method("network+eso") == Method::NetworkEso);
 }
+
+TEST_CASE("Default tuning restores weights and solver settings, keeps the user's choices",
+          "[canon]") {
+  RetargetSettings s;
+  s.method = Method::NetworkEso;
+  s.fps = 24;
+  s.network_weights = "mine.pt";
+  s.weights.lambda = 3.5;
+  s.weights.torso_weight = 3;
+  s.weights.root_weight = 500;
+  s.weights.geodesic = false;
+  s.iterations = 7;
+  s.step = 0.5;
+  s.redetect = 5;
+  const RetargetSettings d = with_default_tuning(s);
+  const RetargetSettings shipped;
+  CHECK(d.method == Method::NetworkEso);
+  CHECK(d.fps == 24);
+  CHECK(d.network_weights == "mine.pt");
+  CHECK(d.weights.lambda == shipped.weights.lambda);
+  CHECK(d.weights.torso_weight == shipped.weights.torso_weight);
+  CHECK(d.weights.root_weight == shipped.weights.root_weight);
+  CHECK(d.weights.geodesic == shipped.weights.geodesic);
+  CHECK(d.iterations == shipped.iterations);
+  CHECK(d.step == shipped.step);
+  CHECK(d.redetect == shipped.redetect);
+}

@@ -287,4 +287,16 @@ TEST_CASE("tactile view refuses bad flags and keeps its settings between runs", 
   j = nlohmann::json::parse(std::ifstream(cfg));
   CHECK(j["settings"]["rho"] == now["rho"]);
   CHECK(j["settings"]["method"].get<std::string>() == "copy-ik");
+
+  // --defaults (the Defaults button): the shipped weights, the chosen method kept.
+  rc = run_command(view_command(cfg, files + " --set lambda=3.5 --set root_weight=500 --frames 1"),
+                   &out);
+  REQUIRE(rc == 0);
+  REQUIRE(nlohmann::json::parse(std::ifstream(cfg))["settings"]["lambda"].get<double>() == 3.5);
+  rc = run_command(view_command(cfg, files + " --defaults --frames 1"), &out);
+  REQUIRE(rc == 0);
+  j = nlohmann::json::parse(std::ifstream(cfg));
+  CHECK(j["settings"]["lambda"] == now["lambda"]);
+  CHECK(j["settings"]["root_weight"] == now["root_weight"]);
+  CHECK(j["settings"]["method"].get<std::string>() == "copy-ik");
 }
