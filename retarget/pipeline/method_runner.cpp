@@ -72,6 +72,7 @@ struct MethodRunner::Impl {
     for (int j = 0; j < 4; ++j)
       fi.foot_contact[j] = in.contacts.feet.flags[t][j] != 0;
     fi.previous = previous;
+    fi.foot_velocity_scale = foot_velocity_scale(float(in.contacts.fps));
     return fi;
   }
 };

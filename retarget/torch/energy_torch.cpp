@@ -459,12 +459,15 @@ const Tensor& foot_joint_index() {
 }
 
 // E_foot with the foot joints' displacement measured from `from` [N, 4, 3].
-Tensor e_foot_from(const TorchRig& rig, const Tensor& pos, const Tensor& from,
-                   const Tensor& flags) {
+// `velocity_scale` [N] multiplies the displacement's square (undefined: 1).
+Tensor e_foot_from(const TorchRig& rig, const Tensor& pos, const Tensor& from, const Tensor& flags,
+                   const Tensor& velocity_scale = {}) {
   Tensor p = pos.index_select(1, foot_joint_index());
   Tensor vel = p - from;
   Tensor y = p.select(-1, 1) - rig.foot_level;
-  return ((vel.pow(2).sum(-1) + y.pow(2)) * flags).sum(-1) / rig.height;
+  Tensor v2 = vel.pow(2).sum(-1);
+  if (velocity_scale.defined()) v2 = v2 * velocity_scale.unsqueeze(-1);
+  return ((v2 + y.pow(2)) * flags).sum(-1) / rig.height;
 }
 } // namespace
 
@@ -474,10 +477,11 @@ Tensor e_foot(const TorchRig& rig, const Tensor& pos, const Tensor& prev_pos, co
 
 Tensor e_foot(const TorchRig& rig, const Tensor& pos, const Tensor& prev_pos,
               const FrameConstants& k) {
-  if (!k.foot_anchored.defined()) return e_foot(rig, pos, prev_pos, k.foot_flags);
   Tensor prev = prev_pos.index_select(1, foot_joint_index());
+  if (!k.foot_anchored.defined())
+    return e_foot_from(rig, pos, prev, k.foot_flags, k.foot_velocity_scale);
   Tensor from = prev + k.foot_anchored.unsqueeze(-1) * (k.foot_anchor - prev);
-  return e_foot_from(rig, pos, from, k.foot_flags);
+  return e_foot_from(rig, pos, from, k.foot_flags, k.foot_velocity_scale);
 }
 
 std::array<float, kCanonCount> weak_rotation_factors(double torso) {
@@ -547,15 +551,18 @@ FrameConstants FrameConstants::build(const std::vector<const FrameInputs*>& inpu
   c.foot_flags = torch::empty({N, 4}, f32());
   c.foot_anchored = torch::empty({N, 4}, f32());
   c.foot_anchor = torch::empty({N, 4, 3}, f32());
+  c.foot_velocity_scale = torch::empty({N}, f32());
   float* rv = c.root_velocity.data_ptr<float>();
   float* ch = c.copy_hips.data_ptr<float>();
   float* ee = c.ee_velocity.data_ptr<float>();
   float* ff = c.foot_flags.data_ptr<float>();
   float* fa = c.foot_anchored.data_ptr<float>();
   float* fp = c.foot_anchor.data_ptr<float>();
+  float* fv = c.foot_velocity_scale.data_ptr<float>();
   for (int64_t n = 0; n < N; ++n) {
     const FrameInputs& in = *inputs[n];
     ref.push_back(in.source.reference);
+    fv[n] = in.foot_velocity_scale;
     for (int j = 0; j < 3; ++j) {
       rv[n * 3 + j] = in.source.root_velocity[j];
       ch[n * 3 + j] = in.source.reference.hips[j];

@@ -144,7 +144,8 @@ struct FrameConstants;
 /// y = g_t.y - ground - rest foot height (zero = contact). pos, prev_pos [N, 22, 3]; flags [N, 4].
 Tensor e_foot(const TorchRig& rig, const Tensor& pos, const Tensor& prev_pos, const Tensor& flags);
 /// The same with the frames' foot anchors (FrameConstants::foot_anchored, foot_anchor): an
-/// anchored joint's displacement is measured from its anchor instead of from prev_pos.
+/// anchored joint's displacement is measured from its anchor instead of from prev_pos; the
+/// displacement's square is multiplied by FrameConstants::foot_velocity_scale.
 Tensor e_foot(const TorchRig& rig, const Tensor& pos, const Tensor& prev_pos,
               const FrameConstants& k);
 /// The joints whose E_weak rotation term EnergyWeights::torso_weight scales: the spine chain, whose
@@ -176,13 +177,14 @@ Tensor e_full(const Terms& t, const EnergyWeights& w);
 
 /// The constant tensors of a batch of FrameInputs (N = inputs.size()).
 struct FrameConstants {
-  Tensor reference_rot; ///< [N, 22, 3, 3] theta_A
-  Tensor root_velocity; ///< [N, 3] o_A->B
-  Tensor copy_hips;     ///< [N, 3] the copy pose's hips h_copy(t) (EnergyWeights::root_pull)
-  Tensor ee_velocity;   ///< [N, 4, 3]
-  Tensor foot_flags;    ///< [N, 4] 0/1
-  Tensor foot_anchored; ///< [N, 4] 0/1 (FrameInputs::foot_anchored)
-  Tensor foot_anchor;   ///< [N, 4, 3] (FrameInputs::foot_anchor; zero where not anchored)
+  Tensor reference_rot;       ///< [N, 22, 3, 3] theta_A
+  Tensor root_velocity;       ///< [N, 3] o_A->B
+  Tensor copy_hips;           ///< [N, 3] the copy pose's hips h_copy(t) (EnergyWeights::root_pull)
+  Tensor ee_velocity;         ///< [N, 4, 3]
+  Tensor foot_flags;          ///< [N, 4] 0/1
+  Tensor foot_anchored;       ///< [N, 4] 0/1 (FrameInputs::foot_anchored)
+  Tensor foot_anchor;         ///< [N, 4, 3] (FrameInputs::foot_anchor; zero where not anchored)
+  Tensor foot_velocity_scale; ///< [N] (FrameInputs::foot_velocity_scale)
   static FrameConstants build(const std::vector<const FrameInputs*>& inputs);
 };
 /// The root velocity E_weak compares o_B with: o_A->B + pull (h_copy - prev_hips - o_A->B)

@@ -127,6 +127,8 @@ double frame_energy(const FrameEnergyInputs& in, const float* local, const float
     const float* level = rig.foot_level.data_ptr<float>();
     const float* anchored = k.foot_anchored.data_ptr<float>();
     const float* anchor = k.foot_anchor.data_ptr<float>();
+    const float vs =
+        k.foot_velocity_scale.defined() ? k.foot_velocity_scale.data_ptr<float>()[0] : 1.0f;
     double sum = 0;
     for (int f = 0; f < 4; ++f) {
       if (flags[f] == 0) continue;
@@ -137,12 +139,12 @@ double frame_energy(const FrameEnergyInputs& in, const float* local, const float
       for (int i = 0; i < 3; ++i)
         v[i] = P[c * 3 + i] - from[i];
       const float y = P[c * 3 + 1] - level[f];
-      sum += flags[f] *
-             (double(v[0]) * v[0] + double(v[1]) * v[1] + double(v[2]) * v[2] + double(y) * y);
+      sum += flags[f] * (vs * (double(v[0]) * v[0] + double(v[1]) * v[1] + double(v[2]) * v[2]) +
+                         double(y) * y);
       if (grad) {
         const float s = float(2 * w.gamma) * flags[f] / h;
         for (int i = 0; i < 3; ++i)
-          gP[c * 3 + i] += s * v[i];
+          gP[c * 3 + i] += vs * s * v[i];
         gP[c * 3 + 1] += s * y;
       }
     }

@@ -43,6 +43,16 @@ struct SourceFrame {
   std::array<Vec3, 4> foot_position{};
 };
 
+/// (fps / 30)^2 above 30 fps, else 1: E_foot's velocity part per 1/30 s instead of per frame for
+/// clips faster than the paper's data. The per-frame displacement of a given speed shrinks as
+/// 1 / fps, its square as 1 / fps^2: at 120 fps the paper's term charged a foot sliding at the
+/// foot detector's limit 1/16 of what it charges at 30 fps. At 30 fps and below it is the
+/// paper's term (at 24 fps the 0.64 of a per-1/30 s term let CesiumMan's walk onto Barbarian
+/// slide more: network+eso foot accuracy 0.844 -> 0.823).
+inline float foot_velocity_scale(float fps) {
+  return fps > 30.0f ? (fps / 30.0f) * (fps / 30.0f) : 1.0f;
+}
+
 /// Every frame's SourceFrame for a source motion given as canonical poses on `source`
 /// (canon_poses_from_motion). Pure function; frames may be empty (empty result).
 std::vector<SourceFrame> source_frames(const CanonRig& source, const CanonRig& target,
@@ -66,6 +76,11 @@ struct FrameInputs {
   /// paper's per-frame velocity).
   std::array<bool, 4> foot_anchored{};
   std::array<Vec3, 4> foot_anchor{};
+  /// Factor on E_foot's velocity part (the displacement from t-1 or from the anchor; not the
+  /// height): foot_velocity_scale(fps) of the clip being solved, so the term prices a foot's
+  /// speed as the foot-contact detector judges it (30 cm/s at any frame rate), not its per-frame
+  /// step. 1 at 30 fps, the paper's data rate and Eq. 6 as written.
+  float foot_velocity_scale = 1.0f;
   /// The previous output frame (t-1), for the target's velocities (root, end effectors, feet).
   /// Null at t = 0: source.reference (the copy pose at t) then stands in for it, so velocities
   /// are measured from the copy pose (and the source's are zero at t = 0, see SourceFrame).

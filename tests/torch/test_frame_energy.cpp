@@ -44,6 +44,7 @@ struct Scene {
     for (auto& e : in.source.ee_velocity)
       e = Vec3(0.004f, -0.002f, 0.003f);
     in.foot_contact = {true, true, true, false};
+    in.foot_velocity_scale = foot_velocity_scale(60); // 4: the 60 fps factor
     // Left heel and right heel planted a few cm away (FootAnchors); the right toe's anchor is
     // ignored (no contact), the left toe compares with the previous frame.
     in.foot_anchored = {true, false, true, true};
@@ -179,4 +180,30 @@ TEST_CASE("fused frame energy without grad mode and with bad inputs", "[torch]")
   bad = in;
   bad.rig = nullptr;
   CHECK_THROWS_AS(en::fused_frame_energy(bad, s.warm_rot, s.ob), Error);
+}
+
+TEST_CASE("E_foot's velocity part is priced per 1/30 s at any frame rate", "[torch]") {
+  CHECK(foot_velocity_scale(30) == 1.0f);
+  CHECK(foot_velocity_scale(120) == 16.0f);
+  CHECK(foot_velocity_scale(60) == 4.0f);
+  CHECK(foot_velocity_scale(24) == 1.0f);
+  CHECK(foot_velocity_scale(0) == 1.0f);
+  // The scene's flagged feet, their velocity factor set to 0 (height only), 1 and 16: both
+  // implementations scale the velocity part and only it.
+  Scene s(test::synthetic_map());
+  EnergyWeights w;
+  Tensor local = s.warm_rot;
+  double op[3], fused[3];
+  const float scales[3] = {0.0f, 1.0f, 16.0f};
+  for (int i = 0; i < 3; ++i) {
+    s.k.foot_velocity_scale = torch::full({1}, scales[i]);
+    op[i] = value(s.op_terms(local, s.ob, w).foot);
+    en::FrameEnergyTerms t;
+    en::fused_frame_energy(s.fused_inputs(w), local, s.ob, &t);
+    fused[i] = t.foot;
+  }
+  REQUIRE(op[1] > op[0]);
+  CHECK(op[2] - op[0] == Approx(16 * (op[1] - op[0])).epsilon(1e-4));
+  for (int i = 0; i < 3; ++i)
+    CHECK(fused[i] == Approx(op[i]).epsilon(1e-5));
 }
