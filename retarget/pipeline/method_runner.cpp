@@ -72,7 +72,8 @@ struct MethodRunner::Impl {
     for (int j = 0; j < 4; ++j)
       fi.foot_contact[j] = in.contacts.feet.flags[t][j] != 0;
     fi.previous = previous;
-    fi.foot_velocity_scale = foot_velocity_scale(float(in.contacts.fps));
+    fi.foot_velocity_scale =
+        foot_velocity_scale(float(in.contacts.fps), in.contacts.settings.feet.reference_fps);
     return fi;
   }
 };

@@ -9,6 +9,7 @@
 
 #include "retarget/canon/canon_rig.h"
 #include "retarget/canon/settings.h"
+#include "retarget/contacts/foot_contacts.h"
 
 #include <array>
 #include <cstdint>
@@ -43,14 +44,19 @@ struct SourceFrame {
   std::array<Vec3, 4> foot_position{};
 };
 
-/// (fps / 30)^2 above 30 fps, else 1: E_foot's velocity part per 1/30 s instead of per frame for
-/// clips faster than the paper's data. The per-frame displacement of a given speed shrinks as
+/// (fps / reference_fps)^2 above the reference rate, else 1: E_foot's velocity part per
+/// 1 / reference_fps seconds instead of per frame for clips faster than that. The reference is
+/// the foot-contact detector's (FootContactSettings::reference_fps: 30, the paper's data; 0,
+/// the detector's per-frame mode, gives 1). The per-frame displacement of a given speed shrinks as
 /// 1 / fps, its square as 1 / fps^2: at 120 fps the paper's term charged a foot sliding at the
 /// foot detector's limit 1/16 of what it charges at 30 fps. At 30 fps and below it is the
 /// paper's term (at 24 fps the 0.64 of a per-1/30 s term let CesiumMan's walk onto Barbarian
 /// slide more: network+eso foot accuracy 0.844 -> 0.823).
-inline float foot_velocity_scale(float fps) {
-  return fps > 30.0f ? (fps / 30.0f) * (fps / 30.0f) : 1.0f;
+inline float foot_velocity_scale(float fps,
+                                 float reference_fps = FootContactSettings{}.reference_fps) {
+  if (!(reference_fps > 0) || !(fps > reference_fps)) return 1.0f;
+  const float r = fps / reference_fps;
+  return r * r;
 }
 
 /// Every frame's SourceFrame for a source motion given as canonical poses on `source`
