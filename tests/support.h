@@ -16,12 +16,28 @@ inline std::string shared_data() {
   if (const char* e = std::getenv("TACTILE_DATA")) return e;
   return TACTILE_SHARED_DATA;
 }
-inline bool have_shared_data() { return std::filesystem::exists(shared_data() + "/SOURCES.md"); }
-inline std::string data_path(const std::string& rel) { return shared_data() + "/" + rel; }
+inline bool have_shared_data() {
+  return std::filesystem::exists(shared_data() + "/SOURCES.md");
+}
+inline std::string data_path(const std::string& rel) {
+  return shared_data() + "/" + rel;
+}
 inline std::string source_path(const std::string& rel) {
   return std::string(TACTILE_SOURCE_DIR) + "/" + rel;
 }
-inline std::string tactile_binary() { return std::string(TACTILE_BINARY_DIR) + "/tactile"; }
+inline std::string tactile_binary() {
+  return std::string(TACTILE_BINARY_DIR) + "/tactile";
+}
+
+/// A shell command running the tactile binary (quoted) with `args`.
+inline std::string tactile_cmd(const std::string& args) {
+  // Appended piecewise: "'" + std::string&& trips GCC 12's -Wrestrict false positive.
+  std::string cmd = "'";
+  cmd += tactile_binary();
+  cmd += "' ";
+  cmd += args;
+  return cmd;
+}
 
 /// A fresh temporary folder, removed at scope end.
 struct TempDir {
@@ -47,7 +63,8 @@ inline int run_command(const std::string& cmd, std::string* output = nullptr) {
   std::string out;
   char buf[4096];
   size_t n;
-  while ((n = fread(buf, 1, sizeof buf, p)) > 0) out.append(buf, n);
+  while ((n = fread(buf, 1, sizeof buf, p)) > 0)
+    out.append(buf, n);
   int rc = pclose(p);
   if (output) *output = out;
   return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
@@ -56,14 +73,14 @@ inline int run_command(const std::string& cmd, std::string* output = nullptr) {
 } // namespace tactile::test
 
 /// Skips the rest of a test case cleanly; ctest reports it as skipped.
-#define TACTILE_SKIP(msg)                                                                        \
-  do {                                                                                           \
-    std::printf("TACTILE-SKIP: %s\n", std::string(msg).c_str());                                 \
-    return;                                                                                      \
+#define TACTILE_SKIP(msg)                                                                          \
+  do {                                                                                             \
+    std::printf("TACTILE-SKIP: %s\n", std::string(msg).c_str());                                   \
+    return;                                                                                        \
   } while (0)
 
-#define REQUIRE_SHARED_DATA()                                                                    \
-  do {                                                                                           \
-    if (!tactile::test::have_shared_data())                                                      \
-      TACTILE_SKIP("shared data folder absent: " + tactile::test::shared_data());               \
+#define REQUIRE_SHARED_DATA()                                                                      \
+  do {                                                                                             \
+    if (!tactile::test::have_shared_data())                                                        \
+      TACTILE_SKIP("shared data folder absent: " + tactile::test::shared_data());                  \
   } while (0)

@@ -68,6 +68,24 @@ float dist(const std::array<Vec3, kCanonCount>& p, Canon a, Canon b) {
   return (p[ci(a)] - p[ci(b)]).norm();
 }
 
+/// The share of frames below a skeleton-only clip's floor and planted foot heights (a few
+/// frames of a mocap file are often off: a T-pose or a glitch at the start).
+constexpr float kPlantQuantile = 0.05f;
+/// The largest vertical move of a planted rest pose, as a share of the character's height.
+constexpr float kPlantMaxShift = 0.2f;
+/// A planted foot joint: slower than 30 cm/s and within 3 cm of its lowest heights, at 1.8 m
+/// scale (the foot-contact detector's defaults, foot_contacts.h).
+constexpr float kPlantStillSpeed = 0.3f;
+constexpr float kPlantNearHeight = 0.03f;
+
+/// The value below which a share q of `v` lies (nearest rank; v is copied).
+float low_quantile(std::vector<float> v, float q) {
+  if (v.empty()) return 0;
+  const size_t k = std::min(v.size() - 1, size_t(q * float(v.size())));
+  std::nth_element(v.begin(), v.begin() + std::ptrdiff_t(k), v.end());
+  return v[k];
+}
+
 } // namespace
 
 bool rest_pose_is_usable(const Skeleton& s, const HumanoidMap& map) {
@@ -231,8 +249,78 @@ CanonRig build_canon_rig(const Character& c, const HumanoidMap& map,
   return rig;
 }
 
+void plant_on_clip(const Skeleton& s, const Motion& m, CanonRig& rig) {
+  if (m.frames == 0 || m.joints != s.size() || !(m.fps > 0)) return;
+  // Per frame: the lowest joint (the root only for a one-joint skeleton) and the foot joints.
+  constexpr Canon kFoot[2] = {Canon::LeftFoot, Canon::RightFoot};
+  constexpr Canon kToe[2] = {Canon::LeftToeBase, Canon::RightToeBase};
+  std::array<int, 4> joint{}; // heel L, toe L, heel R, toe R
+  for (int side = 0; side < 2; ++side) {
+    joint[size_t(2 * side)] = rig.map[kFoot[side]];
+    joint[size_t(2 * side + 1)] =
+        rig.map.has(kToe[side]) ? rig.map[kToe[side]] : rig.map[kFoot[side]];
+  }
+  std::vector<float> lowest(size_t(m.frames));
+  std::array<std::vector<Vec3>, 4> feet;
+  std::vector<Mat4> world;
+  for (int f = 0; f < m.frames; ++f) {
+    forward_kinematics(s, m, f, world);
+    float lo = std::numeric_limits<float>::max();
+    for (int j = 0; j < s.size(); ++j)
+      if (s.parents[j] >= 0 || s.size() == 1) lo = std::min(lo, world[j](1, 3));
+    lowest[size_t(f)] = lo;
+    for (size_t i = 0; i < 4; ++i)
+      feet[i].push_back(pos_of(world[size_t(joint[i])]));
+  }
+  const float floor = low_quantile(lowest, kPlantQuantile);
+  // A joint's planted height: the median height over the frames where it is still (the foot
+  // detector's speed limit) and low (within the toe height limit of its 5 % quantile).
+  const float scale = rig.height / 1.8f;
+  const float still = kPlantStillSpeed * scale / m.fps, near = kPlantNearHeight * scale;
+  std::array<float, 4> planted{};
+  for (size_t i = 0; i < 4; ++i) {
+    std::vector<float> y(feet[i].size()), rest;
+    for (size_t f = 0; f < y.size(); ++f)
+      y[f] = feet[i][f].y();
+    const float low = low_quantile(y, kPlantQuantile);
+    for (size_t f = 0; f < y.size(); ++f) {
+      const size_t g = f > 0 ? f - 1 : std::min(y.size() - 1, size_t(1));
+      if ((feet[i][f] - feet[i][g]).norm() <= still && y[f] <= low + near) rest.push_back(y[f]);
+    }
+    planted[i] = std::max(0.0f, (rest.empty() ? low : low_quantile(rest, 0.5f)) - floor);
+  }
+  float dy = 0;
+  for (int side = 0; side < 2; ++side)
+    dy += 0.5f * (floor + planted[size_t(2 * side)] - rig.rest_pos[ci(kFoot[side])].y());
+  // A clip whose feet are nowhere near where the rest pose puts them (no floor to stand on:
+  // lying, hanging) keeps the rest pose's ground.
+  if (!std::isfinite(dy) || std::abs(dy) > kPlantMaxShift * rig.height) return;
+  for (auto& p : rig.rest_pos)
+    p.y() += dy;
+  for (auto& w : rig.aligned_world)
+    w(1, 3) += dy;
+  for (int j = 0; j < s.size(); ++j)
+    if (s.parents[j] < 0) rig.aligned_local[size_t(j)].translation.y() += dy;
+  rig.ground = floor;
+  float legs = 0;
+  for (int side = 0; side < 2; ++side) {
+    Canon up = side ? Canon::RightUpLeg : Canon::LeftUpLeg;
+    Canon knee = side ? Canon::RightLeg : Canon::LeftLeg;
+    rig.heel_height[side] = planted[size_t(2 * side)];
+    rig.toe_height[side] = planted[size_t(2 * side + 1)];
+    legs += dist(rig.rest_pos, up, knee) + dist(rig.rest_pos, knee, kFoot[side]) +
+            rig.heel_height[side];
+  }
+  rig.leg_length = legs / 2;
+}
+
 CanonRig build_source_rig(const Character& c, const HumanoidMap& map, const Motion& m) {
-  if (rest_pose_is_usable(c.skeleton, map) || m.frames == 0) return build_canon_rig(c, map);
+  if (m.frames == 0) return build_canon_rig(c, map);
+  if (rest_pose_is_usable(c.skeleton, map)) {
+    CanonRig rig = build_canon_rig(c, map);
+    if (!c.has_mesh()) plant_on_clip(c.skeleton, m, rig);
+    return rig;
+  }
   std::vector<Transform> ref(c.skeleton.size());
   for (int j = 0; j < c.skeleton.size(); ++j)
     ref[j] = m.local(0, j);

@@ -73,8 +73,23 @@ CanonRig build_canon_rig(const Character& c, const HumanoidMap& map,
 bool rest_pose_is_usable(const Skeleton& s, const HumanoidMap& map);
 
 /// The rig for a character that drives a motion: its rest, or frame 0 of `m` when the rest is
-/// not usable (see rest_pose_is_usable).
+/// not usable (see rest_pose_is_usable). A skeleton-only character with a usable rest (BVH
+/// T-poses) is then planted on its clip (plant_on_clip).
 CanonRig build_source_rig(const Character& c, const HumanoidMap& map, const Motion& m);
+
+/// Planted rest. A skeleton's rest pose says nothing about how its feet meet the floor: the
+/// cgspeed CMU files have flat, horizontal feet, the ankle 2 cm over the toe where the clip's
+/// planted ankle is 11 cm up, so a rest pose standing on the floor had its hips ~10 cm lower
+/// than the clip standing upright, and the copy floated by that much; its toe contacts were
+/// measured against a toe height the clip never reaches. So, for a rig of `s` driving `m`:
+/// the ground is the clip's floor (the lowest joint per frame, its 5 % quantile over the clip:
+/// a few odd frames, a T-pose frame 0, do not count), each foot joint's rest height over the
+/// ground is where the clip plants it (the 5 % quantile of its height), and the aligned rest
+/// pose (legs straight down) moves vertically to put its ankles (Foot joints) at their planted
+/// height, so its hips stand where the clip's hips are with straight legs and leg_length is
+/// thigh + shin + planted ankle height. A move over 0.2 x the height (a clip without a floor)
+/// leaves the rig as it was. The motion itself is not changed.
+void plant_on_clip(const Skeleton& s, const Motion& m, CanonRig& rig);
 
 /// Canonical FK.
 CanonWorld canon_fk(const CanonRig& rig, const CanonPose& pose);

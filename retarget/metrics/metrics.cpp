@@ -95,10 +95,15 @@ Metrics compute_metrics(const MetricsCase& in, const MetricsSettings& settings,
   FootContacts feet =
       detect_foot_contacts(tgt.skeleton, *in.target_rig, *rm, settings.contacts.feet);
   out.foot_accuracy_per_frame.resize(n);
+  out.source_feet.assign(contacts->feet.flags.begin(), contacts->feet.flags.begin() + n);
+  out.result_feet.assign(feet.flags.begin(), feet.flags.begin() + n);
   for (int f = 0; f < n; ++f) {
     int agree = 0;
-    for (int j = 0; j < kFootJoints; ++j)
-      agree += (feet.flags[f][j] != 0) == (contacts->feet.flags[f][j] != 0) ? 1 : 0;
+    for (int j = 0; j < kFootJoints; ++j) {
+      const bool same = (feet.flags[f][j] != 0) == (contacts->feet.flags[f][j] != 0);
+      agree += same ? 1 : 0;
+      out.foot_accuracy_per_joint[size_t(j)] += same ? 1.0 / n : 0.0;
+    }
     out.foot_accuracy_per_frame[f] = agree / double(kFootJoints);
   }
 
@@ -249,6 +254,20 @@ nlohmann::json metrics_to_json(const Metrics& m) {
     per_joint[kCanonName[k]] = num(m.position_distance_per_joint[k]);
   j["position_distance_per_joint"] = per_joint;
   j["penetration_rate"] = num(m.penetration_rate);
+  nlohmann::json per_foot = nlohmann::json::object(), names = nlohmann::json::array();
+  for (int k = 0; k < kFootJoints; ++k) {
+    per_foot[foot_joint_name(k)] = num(m.foot_accuracy_per_joint[size_t(k)]);
+    names.push_back(foot_joint_name(k));
+  }
+  j["foot_accuracy_per_joint"] = per_foot;
+  auto flags = [](const std::vector<std::array<uint8_t, kFootJoints>>& v) {
+    json a = json::array();
+    for (const auto& f : v)
+      a.push_back({int(f[0]), int(f[1]), int(f[2]), int(f[3])});
+    return a;
+  };
+  j["foot_contacts"] = {
+      {"joints", names}, {"source", flags(m.source_feet)}, {"result", flags(m.result_feet)}};
   j["frames"] = m.frames;
   j["contact_frames"] = m.contact_frames;
   j["per_frame"] = {{"penetration", arr(m.penetration_per_frame)},

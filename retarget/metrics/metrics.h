@@ -95,6 +95,10 @@ struct Metrics {
   std::vector<double> foot_accuracy_per_frame;
   std::vector<double> position_error_per_frame;
   std::vector<double> penetration_rate_per_frame;
+  /// Foot-contact agreement per FootJoint (left heel, left toe, right heel, right toe) and the
+  /// flags behind it, per frame: the source's (what the result should do) and the result's.
+  std::array<double, kFootJoints> foot_accuracy_per_joint{};
+  std::vector<std::array<uint8_t, kFootJoints>> source_feet, result_feet;
 };
 
 /// Computes every metric. Throws tactile::Error when a pointer is missing, a character that
@@ -111,8 +115,10 @@ Metrics compute_metrics(const Character& source, const Motion& source_motion,
 
 /// Keys: penetration, contact_error, contact_error_squared, foot_accuracy, position_error,
 /// position_reference ("reference" or "copy"), position_distance_per_joint (canonical joint
-/// name -> metres), penetration_rate, frames, contact_frames, and per_frame: {penetration,
-/// contact_error, foot_accuracy, position_error, penetration_rate} arrays (NaN as null).
+/// name -> metres), penetration_rate, frames, contact_frames, foot_accuracy_per_joint
+/// (foot_joint_name -> share), foot_contacts: {joints: the 4 names, source, result: per frame 4
+/// flags 0/1}, and per_frame: {penetration, contact_error, foot_accuracy, position_error,
+/// penetration_rate} arrays (NaN as null).
 nlohmann::json metrics_to_json(const Metrics& m);
 
 } // namespace tactile

@@ -11,10 +11,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-std::string tactile_cmd(const std::string& args) {
-  return "'" + tactile_binary() + "' " + args;
-}
-
 nlohmann::json info_json(const std::string& file) {
   std::string out;
   const int rc = run_command(tactile_cmd("info --json '" + file + "' 2>/dev/null"), &out);

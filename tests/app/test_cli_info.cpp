@@ -11,10 +11,6 @@ using namespace tactile::test;
 
 namespace {
 
-std::string tactile_cmd(const std::string& args) {
-  return "'" + tactile_binary() + "' " + args;
-}
-
 /// Subcommand names from `tactile --help` ("  NAME   summary" lines after "commands:").
 std::vector<std::string> subcommands() {
   std::string out;

@@ -12,15 +12,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-std::string tactile_cmd(const std::string& args) {
-  // Appended piecewise: "'" + std::string&& trips GCC 12's -Wrestrict false positive here.
-  std::string cmd = "'";
-  cmd += tactile_binary();
-  cmd += "' ";
-  cmd += args;
-  return cmd;
-}
-
 std::string mannequin() {
   return data_path("characters/gdquest_mannequiny/mannequiny-0.3.0.glb");
 }

@@ -205,3 +205,71 @@ TEST_CASE("Default tuning restores weights and solver settings, keeps the user's
   CHECK(d.step == shipped.step);
   CHECK(d.redetect == shipped.redetect);
 }
+
+namespace {
+
+// make_body's skeleton without a mesh and with the cgspeed foot: the toe straight ahead of the
+// ankle, so the rest pose (its toes on y = 0, as the BVH importer puts them) stands 8 cm lower
+// than the body does when its feet are planted.
+Character flat_footed_skeleton() {
+  Character c = make_body(0);
+  c.mesh = Mesh{};
+  c.skin = Skin{};
+  Skeleton& s = c.skeleton;
+  for (const char* toe : {"LeftToeBase", "RightToeBase"})
+    s.rest[size_t(s.find(toe))].translation = Vec3(0, 0, 0.13f);
+  s.rest[size_t(s.find("Hips"))].translation = Vec3(0, 0.92f, 0);
+  return c;
+}
+
+// Standing still: hips at `hips_y`, each foot pitched so its toe is 6 cm under its ankle.
+Motion standing(const Skeleton& s, float hips_y, int frames = 40) {
+  Motion m = Motion::rest_pose(s, frames, 30);
+  const Quat pitch(Eigen::AngleAxisf(std::asin(0.06f / 0.13f), Vec3::UnitX()));
+  for (int f = 0; f < frames; ++f) {
+    m.translation(f, s.find("Hips")) = Vec3(0, hips_y, 0);
+    for (const char* foot : {"LeftFoot", "RightFoot"})
+      m.rotation(f, s.find(foot)) = pitch;
+  }
+  return m;
+}
+
+} // namespace
+
+TEST_CASE("A skeleton-only source stands where its clip plants its feet", "[canon]") {
+  const Character src = flat_footed_skeleton();
+  const HumanoidMap map = map_by_name(src.skeleton);
+  const Motion clip = standing(src.skeleton, 1.0f);
+  const CanonRig rest = build_canon_rig(src, map);
+  REQUIRE(rest.rest_pos[ci(Canon::Hips)].y() == Approx(0.92f).margin(1e-4));
+
+  // Planted: the ground is the clip's floor (the toes, 2 cm up), the ankles and toes rest where
+  // the clip holds them, the rest hips are where the clip's hips stand with straight legs.
+  const CanonRig rig = build_source_rig(src, map, clip);
+  CHECK(rig.ground == Approx(0.02f).margin(1e-4));
+  CHECK(rig.heel_height[0] == Approx(0.06f).margin(1e-4));
+  CHECK(rig.heel_height[1] == Approx(0.06f).margin(1e-4));
+  CHECK(rig.toe_height[0] == Approx(0.0f).margin(1e-4));
+  CHECK(rig.rest_pos[ci(Canon::Hips)].y() == Approx(1.0f).margin(1e-4));
+  CHECK(rig.leg_length == Approx(0.45f + 0.42f + 0.06f).margin(1e-4));
+  CHECK((rig.rest_pos[ci(Canon::Head)] - rig.rest_pos[ci(Canon::Hips)])
+            .isApprox(rest.rest_pos[ci(Canon::Head)] - rest.rest_pos[ci(Canon::Hips)], 1e-5f));
+
+  // So the copy onto the body the skeleton came from stands on its floor instead of 8 cm up.
+  const Character body = make_body(0);
+  const CanonRig target = build_canon_rig(body, map_by_name(body.skeleton));
+  const auto poses = canon_poses_from_motion(src.skeleton, rig, clip);
+  const auto copy = copy_canon_poses(rig, target, poses);
+  CHECK(copy[0].hips.y() == Approx(target.rest_pos[ci(Canon::Hips)].y()).margin(1e-3));
+  const auto floating = copy_canon_poses(rest, target, poses);
+  CHECK(floating[0].hips.y() > target.rest_pos[ci(Canon::Hips)].y() + 0.07f);
+
+  // A clip held a metre up (no floor near the feet) keeps the rest pose's ground; a character
+  // with a mesh keeps its own (the mesh's lowest point).
+  const CanonRig up = build_source_rig(src, map, standing(src.skeleton, 2.0f));
+  CHECK(up.ground == rest.ground);
+  CHECK(up.rest_pos[ci(Canon::Hips)].y() == rest.rest_pos[ci(Canon::Hips)].y());
+  const CanonRig meshed =
+      build_source_rig(body, map_by_name(body.skeleton), standing(body.skeleton, 1.05f));
+  CHECK(meshed.ground == build_canon_rig(body, map_by_name(body.skeleton)).ground);
+}

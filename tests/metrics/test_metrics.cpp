@@ -199,6 +199,19 @@ TEST_CASE("metrics: foot accuracy 1 for the identity, 0.5 when the toes leave th
   CHECK(half.foot_accuracy == Approx(0.5));
   for (double a : half.foot_accuracy_per_frame)
     CHECK(a == Approx(0.5));
+  // Per joint, and the flags behind it: the source stands on all four, the result on its heels.
+  const auto j = metrics_to_json(half);
+  CHECK(j["foot_accuracy_per_joint"]["left_heel"].get<double>() == Approx(1.0));
+  CHECK(j["foot_accuracy_per_joint"]["left_toe"].get<double>() == Approx(0.0));
+  CHECK(j["foot_accuracy_per_joint"]["right_heel"].get<double>() == Approx(1.0));
+  CHECK(j["foot_accuracy_per_joint"]["right_toe"].get<double>() == Approx(0.0));
+  CHECK(j["foot_contacts"]["joints"][1] == "left_toe");
+  REQUIRE(j["foot_contacts"]["source"].size() == 10);
+  REQUIRE(j["foot_contacts"]["result"].size() == 10);
+  for (int f = 0; f < 10; ++f) {
+    CHECK(j["foot_contacts"]["source"][f] == nlohmann::json({1, 1, 1, 1}));
+    CHECK(j["foot_contacts"]["result"][f] == nlohmann::json({1, 0, 1, 0}));
+  }
 }
 
 TEST_CASE("metrics: a result at another frame rate is resampled", "[metrics]") {
