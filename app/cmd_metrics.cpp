@@ -31,7 +31,8 @@ int run(int argc, char** argv) {
               "the limb penetration rate. R holds the retargeted motion on T's skeleton (same\n"
               "joint names; a .glb from `tactile retarget` or a .bvh); the source motion comes\n"
               "from --motion (on S's skeleton) or --clip of S.");
-  p.option("--source", "S", "source character (.glb/.gltf with a mesh)", &source)
+  p.option("--source", "S", "source character (.glb/.gltf/.bvh; self-contacts need a mesh)",
+           &source)
       .option("--motion", "M", "source motion file on the source's skeleton", &motion)
       .option("--clip", "C", "clip name or index (of M, or of S without --motion)", &clip)
       .option("--target", "T", "target character (.glb/.gltf with a mesh)", &target)
@@ -57,9 +58,10 @@ int run(int argc, char** argv) {
   Asset src = load_asset(source);
   src.character.source_path = source;
   if (!src.character.has_mesh())
-    throw Error(source, "source needs a mesh (a BVH has none: skin its skeleton with "
-                        "`tactile make-character --skeleton " +
-                            source + "`)");
+    std::fprintf(stderr,
+                 "warning: %s: source has no mesh: no self-contacts, so contact_error is n/a "
+                 "(skin its skeleton with `tactile make-character --skeleton %s`)\n",
+                 source.c_str(), source.c_str());
   Motion sm;
   if (!motion.empty()) {
     Asset ma = load_asset(motion);

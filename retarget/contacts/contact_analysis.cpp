@@ -41,6 +41,17 @@ ContactAnalysis analyze_contacts(const Character& source, const CanonRig& rig, c
   return a;
 }
 
+ContactAnalysis analyze_foot_contacts(const Character& source, const CanonRig& rig, const Motion& m,
+                                      const ContactSettings& settings) {
+  ContactAnalysis a;
+  a.fps = m.fps;
+  a.settings = settings;
+  a.height = rig.height > 0 ? rig.height : source.height();
+  a.self.assign(size_t(m.frames), {});
+  a.feet = detect_foot_contacts(source.skeleton, rig, m, settings.feet);
+  return a;
+}
+
 nlohmann::json contacts_to_json(const ContactAnalysis& a, const std::string& source_path,
                                 const std::string& clip, const std::vector<uint32_t>* corr,
                                 const std::string& target_path, int target_vertices) {

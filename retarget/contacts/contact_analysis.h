@@ -54,6 +54,11 @@ ContactAnalysis analyze_contacts(const Character& source, const CanonRig& rig, c
                                  const ContactSettings& settings = {},
                                  const ProgressFn& progress = {});
 
+/// Foot contacts only, for a source without a mesh (a BVH skeleton): no self-contacts (every
+/// frame's list empty), foot contacts from the skeleton as in analyze_contacts.
+ContactAnalysis analyze_foot_contacts(const Character& source, const CanonRig& rig, const Motion& m,
+                                      const ContactSettings& settings = {});
+
 /// The JSON of the file comment. `corr` (may be null) adds the transferred pairs;
 /// `source_path`, `clip`, `target_path` are informational.
 nlohmann::json contacts_to_json(const ContactAnalysis& a, const std::string& source_path,

@@ -47,7 +47,6 @@ Metrics compute_metrics(const MetricsCase& in, const MetricsSettings& settings,
   const Character& src = *in.source;
   const Character& tgt = *in.target;
   if (!tgt.has_mesh()) throw Error(tgt.source_path, "target needs a mesh");
-  if (!in.contacts && !src.has_mesh()) throw Error(src.source_path, "source needs a mesh");
   in.source_motion->validate(src.skeleton);
   in.result->validate(tgt.skeleton);
   Stages stages{progress};
@@ -70,8 +69,11 @@ Metrics compute_metrics(const MetricsCase& in, const MetricsSettings& settings,
   ContactAnalysis own_contacts;
   const ContactAnalysis* contacts = in.contacts;
   if (!contacts) {
+    // A source without a mesh has no self-contacts to measure (contact_error NaN).
     own_contacts =
-        analyze_contacts(src, *in.source_rig, sm, settings.contacts, stages.sub(0.0, 0.4));
+        src.has_mesh()
+            ? analyze_contacts(src, *in.source_rig, sm, settings.contacts, stages.sub(0.0, 0.4))
+            : analyze_foot_contacts(src, *in.source_rig, sm, settings.contacts);
     contacts = &own_contacts;
   }
   if (contacts->frames() < n || contacts->feet.frames() < n)

@@ -101,9 +101,10 @@ struct Metrics {
   std::vector<std::array<uint8_t, kFootJoints>> source_feet, result_feet;
 };
 
-/// Computes every metric. Throws tactile::Error when a pointer is missing, a character that
-/// needs one lacks a mesh (the target always; the source unless contacts are given), the
-/// motions do not fit their skeletons, or the frame counts disagree. progress may cancel.
+/// Computes every metric. Throws tactile::Error when a pointer is missing, the target lacks a
+/// mesh, the motions do not fit their skeletons, or the frame counts disagree. A source
+/// without a mesh (a BVH skeleton) has foot contacts but no self-contacts: contact_error NaN.
+/// progress may cancel.
 Metrics compute_metrics(const MetricsCase& in, const MetricsSettings& settings = {},
                         const ProgressFn& progress = {});
 

@@ -67,10 +67,7 @@ Retargeter::Retargeter(const Character& source, const Motion& motion, const Char
     }
   } else {
     // Foot contacts come from the skeleton alone; self-contacts need the source's mesh.
-    I.contacts.fps = clip.fps;
-    I.contacts.height = I.source_rig.height;
-    I.contacts.self.assign(clip.frames, {});
-    I.contacts.feet = detect_foot_contacts(source.skeleton, I.source_rig, clip, {});
+    I.contacts = analyze_foot_contacts(source, I.source_rig, clip);
     I.warnings.push_back(source.source_path +
                          ": source has no mesh: self-contacts cannot be detected (use "
                          "`tactile make-character --skeleton` to build a body for it)");

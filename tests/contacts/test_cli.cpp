@@ -160,6 +160,20 @@ TEST_CASE("tactile metrics: identity result, and bad input", "[metrics]") {
   rc = run_command(tactile_binary() + " contacts --source " + bvh, &log);
   CHECK(rc == 1);
   CHECK(log.find("source needs a mesh") != std::string::npos);
+  // tactile metrics measures it all the same, but for the self-contacts it cannot see.
+  const std::string bvh_json = dir.file("bvh.json");
+  rc = run_command(tactile_binary() + " metrics --quiet --source " + bvh + " --target " + glb +
+                       " --result " + glb + " --json " + bvh_json + " 2>&1",
+                   &log);
+  CHECK(rc == 0);
+  CHECK(log.find("source has no mesh: no self-contacts") != std::string::npos);
+  if (rc == 0) {
+    const auto b = nlohmann::json::parse(read_file_text(bvh_json));
+    CHECK(b["contact_error"].is_null());
+    CHECK(b["foot_accuracy"].get<double>() == 1.0);
+    CHECK(b["position_error"].get<double>() < 1e-9);
+    CHECK(b["penetration"].get<double>() == Approx(j["penetration"].get<double>()));
+  }
   const std::string missing = dir.file("no/such/dir/out.json");
   rc = run_command(tactile_binary() + " metrics --quiet --source " + glb + " --target " + glb +
                        " --result " + glb + " --json " + missing,
