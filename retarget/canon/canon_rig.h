@@ -84,11 +84,12 @@ CanonRig build_source_rig(const Character& c, const HumanoidMap& map, const Moti
 /// measured against a toe height the clip never reaches. So, for a rig of `s` driving `m`:
 /// the ground is the clip's floor (the lowest joint per frame, its 5 % quantile over the clip:
 /// a few odd frames, a T-pose frame 0, do not count), each foot joint's rest height over the
-/// ground is where the clip plants it (the 5 % quantile of its height), and the aligned rest
-/// pose (legs straight down) moves vertically to put its ankles (Foot joints) at their planted
-/// height, so its hips stand where the clip's hips are with straight legs and leg_length is
-/// thigh + shin + planted ankle height. A move over 0.2 x the height (a clip without a floor)
-/// leaves the rig as it was. The motion itself is not changed.
+/// ground is where the clip plants it (its median height over the frames where it is still,
+/// under 30 cm/s, and low, within 3 cm of its 5 % quantile: the foot detector's limits at 1.8 m
+/// scale), and the aligned rest pose (legs straight down) moves vertically to put its ankles
+/// (Foot joints) at their planted height, so its hips stand where the clip's hips are with
+/// straight legs and leg_length is thigh + shin + planted ankle height. A move over 0.2 x the
+/// height (a clip without a floor) leaves the rig as it was. The motion itself is not changed.
 void plant_on_clip(const Skeleton& s, const Motion& m, CanonRig& rig);
 
 /// Canonical FK.
