@@ -314,17 +314,19 @@ void plant_on_clip(const Skeleton& s, const Motion& m, CanonRig& rig) {
   rig.leg_length = legs / 2;
 }
 
-CanonRig build_source_rig(const Character& c, const HumanoidMap& map, const Motion& m) {
+CanonRig build_source_rig(const Character& c, const HumanoidMap& map, const Motion& m, bool plant) {
   if (m.frames == 0) return build_canon_rig(c, map);
+  CanonRig rig;
   if (rest_pose_is_usable(c.skeleton, map)) {
-    CanonRig rig = build_canon_rig(c, map);
-    if (!c.has_mesh()) plant_on_clip(c.skeleton, m, rig);
-    return rig;
+    rig = build_canon_rig(c, map);
+  } else {
+    std::vector<Transform> ref(c.skeleton.size());
+    for (int j = 0; j < c.skeleton.size(); ++j)
+      ref[j] = m.local(0, j);
+    rig = build_canon_rig(c, map, &ref);
   }
-  std::vector<Transform> ref(c.skeleton.size());
-  for (int j = 0; j < c.skeleton.size(); ++j)
-    ref[j] = m.local(0, j);
-  return build_canon_rig(c, map, &ref);
+  if (plant && !c.has_mesh()) plant_on_clip(c.skeleton, m, rig);
+  return rig;
 }
 
 CanonWorld canon_fk(const CanonRig& rig, const CanonPose& pose) {

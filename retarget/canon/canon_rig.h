@@ -73,13 +73,17 @@ CanonRig build_canon_rig(const Character& c, const HumanoidMap& map,
 bool rest_pose_is_usable(const Skeleton& s, const HumanoidMap& map);
 
 /// The rig for a character that drives a motion: its rest, or frame 0 of `m` when the rest is
-/// not usable (see rest_pose_is_usable). A skeleton-only character with a usable rest (BVH
-/// T-poses) is then planted on its clip (plant_on_clip).
-CanonRig build_source_rig(const Character& c, const HumanoidMap& map, const Motion& m);
+/// not usable (see rest_pose_is_usable). A skeleton-only character (a BVH) is then planted on
+/// its clip (plant_on_clip) unless `plant` is false (the training data of the shipped network
+/// weights, which were trained on unplanted rigs).
+CanonRig build_source_rig(const Character& c, const HumanoidMap& map, const Motion& m,
+                          bool plant = true);
 
-/// Planted rest. A skeleton's rest pose says nothing about how its feet meet the floor: the
-/// cgspeed CMU files have flat, horizontal feet, the ankle 2 cm over the toe where the clip's
-/// planted ankle is 11 cm up, so a rest pose standing on the floor had its hips ~10 cm lower
+/// Planted rest. A skeleton's rest pose (or frame 0, which stands in for an unusable one) says
+/// nothing about how its feet meet the floor: the CC_Base walk cmu_02_01 starts mid-stride,
+/// its left toe 8 cm up, which then counted as that toe's resting height; the cgspeed CMU
+/// files have flat, horizontal feet, the ankle 2 cm over the toe where the clip's planted
+/// ankle is 11 cm up, so a rest pose standing on the floor had its hips ~10 cm lower
 /// than the clip standing upright, and the copy floated by that much; its toe contacts were
 /// measured against a toe height the clip never reaches. So, for a rig of `s` driving `m`:
 /// the ground is the clip's floor (the lowest joint per frame, its 5 % quantile over the clip:

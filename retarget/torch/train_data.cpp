@@ -55,7 +55,9 @@ TrainingSet::TrainingSet(const std::vector<TrainSource>& sources,
       PreparedMotion p;
       p.label = s.label + ":" + m.name;
       p.fps = m.fps;
-      p.rig = build_source_rig(s.character, map, m);
+      // Unplanted, as when the shipped weights were trained (canon_rig.h "Planted rest"), so
+      // the README's training command reproduces them.
+      p.rig = build_source_rig(s.character, map, m, /*plant=*/false);
       p.poses = canon_poses_from_motion(s.character.skeleton, p.rig, m);
       FootContacts feet;
       p.contacts.assign(m.frames, {});

@@ -273,3 +273,29 @@ TEST_CASE("A skeleton-only source stands where its clip plants its feet", "[cano
       build_source_rig(body, map_by_name(body.skeleton), standing(body.skeleton, 1.05f));
   CHECK(meshed.ground == build_canon_rig(body, map_by_name(body.skeleton)).ground);
 }
+
+TEST_CASE("A source whose frame 0 stands in for its rest is planted on its clip too", "[canon]") {
+  // Lying rest (the CC_Base BVH rest is no pose either): frame 0 becomes the reference.
+  Character src = flat_footed_skeleton();
+  Skeleton& s = src.skeleton;
+  const int hips = s.find("Hips");
+  s.rest[size_t(hips)].rotation = Quat(Eigen::AngleAxisf(float(M_PI) / 2, Vec3::UnitX()));
+  const HumanoidMap map = map_by_name(s);
+  REQUIRE_FALSE(rest_pose_is_usable(s, map));
+  // Standing, but for the first 5 frames the left foot is pitched up, its toe 8 cm over the
+  // floor (the walk cmu_02_01 starts mid-stride like this).
+  Motion clip = standing(s, 1.0f);
+  const Quat up(Eigen::AngleAxisf(-std::asin(0.02f / 0.13f), Vec3::UnitX()));
+  for (int f = 0; f < clip.frames; ++f) {
+    clip.rotation(f, hips) = Quat::Identity();
+    if (f < 5) clip.rotation(f, s.find("LeftFoot")) = up;
+  }
+  const CanonRig planted = build_source_rig(src, map, clip);
+  const CanonRig frame0 = build_source_rig(src, map, clip, /*plant=*/false);
+  // Frame 0's lifted toe was that toe's resting height; planted, it rests where it stands.
+  CHECK(frame0.toe_height[0] - frame0.toe_height[1] == Approx(0.08f).margin(1e-3));
+  CHECK(planted.toe_height[0] == Approx(0.0f).margin(1e-3));
+  CHECK(planted.toe_height[1] == Approx(0.0f).margin(1e-3));
+  CHECK(planted.heel_height[0] == Approx(0.06f).margin(1e-3));
+  CHECK(planted.ground == Approx(0.02f).margin(1e-4));
+}
