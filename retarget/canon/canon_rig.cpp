@@ -251,7 +251,7 @@ CanonRig build_canon_rig(const Character& c, const HumanoidMap& map,
 
 void plant_on_clip(const Skeleton& s, const Motion& m, CanonRig& rig) {
   if (m.frames == 0 || m.joints != s.size() || !(m.fps > 0)) return;
-  // Per frame: the lowest joint (the root only for a one-joint skeleton) and the foot joints.
+  // Per frame: the lowest non-root joint and the foot joints.
   constexpr Canon kFoot[2] = {Canon::LeftFoot, Canon::RightFoot};
   constexpr Canon kToe[2] = {Canon::LeftToeBase, Canon::RightToeBase};
   std::array<int, 4> joint{}; // heel L, toe L, heel R, toe R
@@ -267,7 +267,7 @@ void plant_on_clip(const Skeleton& s, const Motion& m, CanonRig& rig) {
     forward_kinematics(s, m, f, world);
     float lo = std::numeric_limits<float>::max();
     for (int j = 0; j < s.size(); ++j)
-      if (s.parents[j] >= 0 || s.size() == 1) lo = std::min(lo, world[j](1, 3));
+      if (s.parents[j] >= 0) lo = std::min(lo, world[j](1, 3));
     lowest[size_t(f)] = lo;
     for (size_t i = 0; i < 4; ++i)
       feet[i].push_back(pos_of(world[size_t(joint[i])]));

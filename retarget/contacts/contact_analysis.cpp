@@ -26,17 +26,14 @@ std::map<std::string, int> ContactAnalysis::part_frames() const {
 ContactAnalysis analyze_contacts(const Character& source, const CanonRig& rig, const Motion& m,
                                  const ContactSettings& settings, const ProgressFn& progress) {
   if (!source.has_mesh()) throw Error(source.source_path, "source needs a mesh");
-  ContactAnalysis a;
-  a.fps = m.fps;
-  a.settings = settings;
-  a.height = rig.height > 0 ? rig.height : source.height();
   // Self-contacts take the bulk of the time: report 0..0.95 from them.
   ProgressFn inner;
   if (progress)
     inner = [&](double f, const std::string& stage) { return progress(0.95 * f, stage); };
-  a.self = detect_self_contacts(source, rig, m, settings.self, inner);
+  auto self = detect_self_contacts(source, rig, m, settings.self, inner);
   report_progress(progress, 0.95, "foot contacts");
-  a.feet = detect_foot_contacts(source.skeleton, rig, m, settings.feet);
+  ContactAnalysis a = analyze_foot_contacts(source, rig, m, settings);
+  a.self = std::move(self);
   report_progress(progress, 1.0, "foot contacts");
   return a;
 }
