@@ -112,18 +112,18 @@ int run(int argc, char** argv) {
   ContactAnalysis a = analyze_contacts(src.character, srig, m, settings, progress(0, split));
   std::vector<uint32_t> corr;
   std::optional<ReachGateResult> gate;
-  std::string dropped; // the warning about contacts out of reach
+  std::vector<std::string> reach; // the warnings about contacts out of reach
   if (tgt) {
     const HumanoidMap tmap = map_humanoid(tgt->character.skeleton, map_target);
     const CanonRig trig = build_canon_rig(tgt->character, tmap);
     corr = compute_correspondence(srig, trig, {}, progress(split, 1.0));
-    const auto copy =
-        copy_canon_poses(srig, trig, canon_poses_from_motion(src.character.skeleton, srig, m));
-    gate = reachable_target_pairs(a, corr, trig, copy);
-    dropped = describe_dropped_contacts(*gate, target, trig.height);
+    const auto sposes = canon_poses_from_motion(src.character.skeleton, srig, m);
+    const auto copy = copy_canon_poses(srig, trig, sposes);
+    gate = reachable_target_pairs(a, corr, trig, copy, {}, {&srig, &sposes});
+    reach = describe_reach_gate(*gate, target, trig.height);
   }
   bar.finish();
-  if (!dropped.empty()) print_warnings({dropped});
+  print_warnings(reach);
 
   // Summary.
   std::printf("source  %s: %d vertices, %d triangles, height %.3f\n", source.c_str(),
@@ -173,9 +173,10 @@ int run(int argc, char** argv) {
           std::printf(" %u-%u", pr.hand, pr.other);
         if (tgt) {
           std::printf(" -> target");
-          for (const auto& t : transfer_pairs(c, corr))
+          for (const auto& t : gate->contact_pairs[f][k])
             std::printf(" %u-%u", t.a, t.b);
-          std::printf(" (%.1f %% of its height apart in the copy pose%s)",
+          std::printf(" (%s%.1f %% of its height apart in the copy pose%s)",
+                      gate->was_slid[f][k] ? "slid to the nearest point of the part: " : "",
                       100.0 * gate->gap_share[f][k], gate->enforced[f][k] ? "" : ": not enforced");
         }
       }
@@ -191,6 +192,15 @@ int run(int argc, char** argv) {
           auto& jc = j["per_frame"][size_t(f)]["contacts"][k];
           jc["copy_gap_share"] = gate->gap_share[f][k];
           jc["enforced"] = bool(gate->enforced[f][k]);
+          jc["slid"] = bool(gate->was_slid[f][k]);
+          if (gate->was_slid[f][k]) {
+            // target_pairs: what retargeting enforces and the metric measures.
+            jc["correspondence_pairs"] = jc["target_pairs"];
+            nlohmann::json tp = nlohmann::json::array();
+            for (const auto& t : gate->contact_pairs[f][k])
+              tp.push_back({t.a, t.b});
+            jc["target_pairs"] = tp;
+          }
         }
     write_file_atomic(json_out, j.dump(1));
     std::printf("wrote %s\n", json_out.c_str());

@@ -3,6 +3,7 @@
 #include "engine/core/error.h"
 #include "engine/core/kinematics.h"
 #include "engine/humanoid/humanoid.h"
+#include "retarget/contacts/reach_gate.h"
 #include "retarget/metrics/penetration_pairs.h"
 #include "retarget/metrics/penetration_rate.h"
 #include "retarget/penetration/cone_field.h"
@@ -88,6 +89,25 @@ Metrics compute_metrics(const MetricsCase& in, const MetricsSettings& settings,
     corr = &own_corr;
   }
 
+  // The copy motion: the position error's reference without a ground truth, and the pose that
+  // judges which contacts are out of reach (reach_gate.h), as retargeting does.
+  std::vector<CanonPose> source_poses, copy;
+  auto copy_poses = [&]() -> const std::vector<CanonPose>& {
+    if (copy.empty()) {
+      source_poses = canon_poses_from_motion(src.skeleton, *in.source_rig, sm);
+      copy = copy_canon_poses(*in.source_rig, *in.target_rig, source_poses);
+    }
+    return copy;
+  };
+  // The target pairs of every contact, out-of-reach ones slid as retargeting slides them.
+  std::vector<std::vector<TargetPair>> measured;
+  if (corr) {
+    const auto& cp = copy_poses();
+    measured = reachable_target_pairs(*contacts, *corr, *in.target_rig, cp, {},
+                                      {in.source_rig, &source_poses})
+                   .measured;
+  }
+
   Metrics out;
   out.frames = n;
   const float h = in.target_rig->height > 0 ? in.target_rig->height : tgt.height();
@@ -128,8 +148,7 @@ Metrics compute_metrics(const MetricsCase& in, const MetricsSettings& settings,
                     ": they are not the same clip");
       ref = canon_poses_from_motion(tgt.skeleton, *in.target_rig, *gt);
     } else {
-      const auto sp = canon_poses_from_motion(src.skeleton, *in.source_rig, sm);
-      ref = copy_canon_poses(*in.source_rig, *in.target_rig, sp);
+      ref = copy_poses();
     }
     out.position_from_reference = in.reference != nullptr;
     const double hn = in.target_rig->nkn_height;
@@ -188,8 +207,8 @@ Metrics compute_metrics(const MetricsCase& in, const MetricsSettings& settings,
         flat[3 * v + d] = pos[v][d] / h;
     out.penetration_per_frame[f] = energy.evaluate(flat.data()).energy;
     out.penetration_rate_per_frame[f] = rate.rate(pos, nrm);
-    if (!contacts->self[f].empty()) {
-      const auto pairs = transfer_frame(contacts->self[f], *corr);
+    if (!contacts->self[f].empty() && size_t(f) < measured.size()) {
+      const auto& pairs = measured[f];
       double s = 0, s2 = 0;
       for (const auto& p : pairs) {
         if (p.a >= pos.size() || p.b >= pos.size())

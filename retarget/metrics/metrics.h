@@ -9,7 +9,9 @@
 //                    rule, penetration_pairs.h): the figure is what the motion causes, 0 for
 //                    the bind pose of any character, however its pieces overlap.
 //  contact_error     the source self-contacts (contact_analysis.h) transferred to the target
-//                    through the vertex correspondence; per contact frame the mean distance
+//                    through the vertex correspondence, contacts out of reach for the target's
+//                    proportions slid to the nearest point of the same part as retargeting
+//                    slides them (reach_gate.h); per contact frame the mean distance
 //                    between the target vertex pairs, divided by the target height; the mean
 //                    over frames that have contacts (NaN, JSON null, when there are none).
 //                    contact_error_squared is the same with squared distances (the "MSE").

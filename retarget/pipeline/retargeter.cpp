@@ -59,11 +59,11 @@ Retargeter::Retargeter(const Character& source, const Motion& motion, const Char
       I.correspondence = compute_correspondence(I.source_rig, I.target_rig, {}, sub(0.75, 0.95));
       // Contacts out of reach for the target's proportions are not enforced (reach_gate.h).
       ReachGateResult gate =
-          reachable_target_pairs(I.contacts, I.correspondence, I.target_rig, I.copy_poses);
+          reachable_target_pairs(I.contacts, I.correspondence, I.target_rig, I.copy_poses, {},
+                                 {&I.source_rig, &I.source_poses});
       I.target_pairs = std::move(gate.pairs);
-      const std::string w =
-          describe_dropped_contacts(gate, target.source_path, I.target_rig.height);
-      if (!w.empty()) I.warnings.push_back(w);
+      for (std::string& w : describe_reach_gate(gate, target.source_path, I.target_rig.height))
+        I.warnings.push_back(std::move(w));
     }
   } else {
     // Foot contacts come from the skeleton alone; self-contacts need the source's mesh.

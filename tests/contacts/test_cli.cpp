@@ -90,7 +90,8 @@ TEST_CASE("tactile contacts: frames, parts and transferred pairs in the JSON", "
   CHECK(j["per_frame"][0]["feet"]["left_heel"] == true);
 }
 
-TEST_CASE("tactile contacts says which transferred contacts are out of reach", "[contacts]") {
+TEST_CASE("tactile contacts says which transferred contacts were out of reach and slid",
+          "[contacts]") {
   if (!have_binary()) TACTILE_SKIP("tactile binary not built: " + tactile_binary());
   REQUIRE_SHARED_DATA();
   TempDir dir;
@@ -104,11 +105,17 @@ TEST_CASE("tactile contacts says which transferred contacts are out of reach", "
   INFO(log);
   REQUIRE(rc == 0);
   CHECK(log.find("LeftHand-LeftUpLeg, RightHand-RightUpLeg are") != std::string::npos);
-  CHECK(log.find("of its height apart in the copy pose: not enforced") != std::string::npos);
+  CHECK(log.find("the hand keeps to the nearest point of the same part") != std::string::npos);
+  CHECK(log.find("(slid to the nearest point of the part:") != std::string::npos);
   const auto j = nlohmann::json::parse(read_file_text(out));
   const auto& c = j["per_frame"][0]["contacts"][0];
-  CHECK(c["enforced"] == false);
-  CHECK(c["copy_gap_share"].get<double>() > 0.15);
+  CHECK(c["slid"] == true);
+  CHECK(c["enforced"] == true);
+  CHECK(c["copy_gap_share"].get<double>() < 0.15);
+  // The correspondence's pairs are kept beside the slid ones; the hand vertices are the same.
+  REQUIRE(c["correspondence_pairs"].size() == c["target_pairs"].size());
+  CHECK(c["correspondence_pairs"][0][0] == c["target_pairs"][0][0]);
+  CHECK(c["correspondence_pairs"][0][1] != c["target_pairs"][0][1]);
 }
 
 TEST_CASE("tactile contacts enforces the bundled contacts on the bundled targets", "[contacts]") {

@@ -42,14 +42,19 @@ uint32_t nearest_owned(const std::vector<std::array<float, kCanonCount>>& w,
   return best;
 }
 
+// The generated average character's rig (canonical skinning included).
+CanonRig average_rig(int vertices) {
+  gen::CharacterOptions o;
+  o.vertices = vertices;
+  const Character c = gen::make_character(gen::body_preset("average"), o);
+  return build_canon_rig(c, map_humanoid(c.skeleton));
+}
+
 } // namespace
 
 TEST_CASE("the reach gate drops contacts far apart in the copy pose and keeps near ones",
           "[contacts]") {
-  gen::CharacterOptions o;
-  o.vertices = 2000;
-  const Character c = gen::make_character(gen::body_preset("average"), o);
-  const CanonRig rig = build_canon_rig(c, map_humanoid(c.skeleton));
+  const CanonRig rig = average_rig(2000);
   const auto w = canonical_weights(rig);
   CanonPose rest;
   rest.hips = rig.rest_pos[ci(Canon::Hips)];
@@ -79,7 +84,9 @@ TEST_CASE("the reach gate drops contacts far apart in the copy pose and keeps ne
   std::iota(identity.begin(), identity.end(), 0u);
   const std::vector<CanonPose> poses(3, rest);
 
-  const ReachGateResult r = reachable_target_pairs(a, identity, rig, poses);
+  ReachGateSettings no_slide;
+  no_slide.slide = false;
+  const ReachGateResult r = reachable_target_pairs(a, identity, rig, poses, no_slide);
   REQUIRE(r.pairs.size() == 3);
   REQUIRE(r.pairs[0].size() == 1);
   CHECK(r.pairs[0][0] == TargetPair{hand, wrist});
@@ -91,7 +98,12 @@ TEST_CASE("the reach gate drops contacts far apart in the copy pose and keeps ne
   CHECK(r.dropped_names[0] == contact_name(a.self[2][0]));
   CHECK(r.max_kept_gap == Approx((pos[hand] - pos[wrist]).norm() / rig.height).epsilon(1e-4));
   CHECK(r.min_dropped_gap == Approx((pos[hand] - pos[foot]).norm() / rig.height).epsilon(1e-4));
-  const std::string sentence = describe_dropped_contacts(r, "t.glb", rig.height);
+  CHECK(r.slid == 0);
+  CHECK(r.measured[0].size() == 2);
+  CHECK(r.measured[2] == std::vector<TargetPair>{TargetPair{hand, foot}});
+  const auto sentences = describe_reach_gate(r, "t.glb", rig.height);
+  REQUIRE(sentences.size() == 1);
+  const std::string& sentence = sentences[0];
   CHECK(sentence.find("t.glb: contact " + r.dropped_names[0]) == 0);
   CHECK(sentence.find("in 2 of 2 contact frames") != std::string::npos);
   CHECK(r.dropped_frames == 2);
@@ -103,11 +115,126 @@ TEST_CASE("the reach gate drops contacts far apart in the copy pose and keeps ne
   all.max_gap_share = 0; // no gate: every transferred pair
   const ReachGateResult k = reachable_target_pairs(a, identity, rig, poses, all);
   CHECK(k.dropped == 0);
+  CHECK(k.slid == 0);
   CHECK(k.pairs[0].size() == 2);
   CHECK(k.pairs[2].size() == 1);
-  CHECK(describe_dropped_contacts(k, "t.glb", rig.height).empty());
+  CHECK(describe_reach_gate(k, "t.glb", rig.height).empty());
+
+  // Sliding (the default): the foot is out of reach of the T-posed hand however it slides, so
+  // the contact is slid and still not enforced.
+  const ReachGateResult d = reachable_target_pairs(a, identity, rig, poses);
+  CHECK(d.slid == 2);
+  CHECK(d.dropped == 2);
+  CHECK(d.pairs[0] == std::vector<TargetPair>{TargetPair{hand, wrist}});
+  CHECK(d.pairs[2].empty());
+  CHECK(describe_reach_gate(d, "t.glb", rig.height).size() == 2);
 
   CHECK_THROWS_AS(reachable_target_pairs(a, identity, rig, std::vector<CanonPose>(2, rest)), Error);
   std::vector<uint32_t> short_corr(identity.begin(), identity.begin() + 10);
   CHECK_THROWS_AS(reachable_target_pairs(a, short_corr, rig, poses), Error);
+}
+
+TEST_CASE("a contact out of reach slides to the nearest point of the same part and stays there",
+          "[contacts]") {
+  const CanonRig rig = average_rig(3000);
+  const auto w = canonical_weights(rig);
+  const int thigh = ci(Canon::LeftUpLeg);
+  // The left arm hanging beside the body (aligned frame: left +X, up +Y), a little further
+  // forward in frames 2-3.
+  auto arm_down = [&](float forward_deg) {
+    CanonPose p;
+    p.hips = rig.rest_pos[ci(Canon::Hips)];
+    p.local[ci(Canon::LeftArm)] =
+        Quat(Eigen::AngleAxisf(forward_deg * 3.14159265f / 180, Vec3::UnitX())) *
+        Quat(Eigen::AngleAxisf(-1.45f, Vec3::UnitZ()));
+    return p;
+  };
+  const std::vector<CanonPose> poses = {arm_down(0),  arm_down(0),  arm_down(-6),
+                                        arm_down(-6), arm_down(-6), arm_down(0)};
+  std::vector<std::vector<Vec3>> pos(poses.size());
+  for (size_t f = 0; f < poses.size(); ++f)
+    canon_skin(rig, canon_fk(rig, poses[f]), pos[f]);
+  // The hand's lowest vertex and, as the transferred other vertex, the thigh's vertex farthest
+  // from it (inside, at the back): the kind of point a chibi source's contact transfers to.
+  uint32_t hand = 0, knee = 0;
+  float hy = 1e30f;
+  for (uint32_t v = 0; v < w.size(); ++v)
+    if (w[v][ci(Canon::LeftHand)] >= 0.9f && pos[0][v].y() < hy) hy = pos[0][v].y(), hand = v;
+  float kd = 0;
+  for (uint32_t v = 0; v < w.size(); ++v) {
+    const float d = (pos[0][v] - pos[0][hand]).norm();
+    if (w[v][thigh] >= 0.9f && d > kd) kd = d, knee = v;
+  }
+  const float plain_gap = (pos[0][hand] - pos[0][knee]).norm() / rig.height;
+  // The generated body's long arms reach its whole thigh: a tighter limit than the default.
+  ReachGateSettings gs;
+  gs.max_gap_share = 0.1f;
+  REQUIRE(plain_gap > gs.max_gap_share);
+  // The thigh vertex nearest to the hand, in frames 0 and 2.
+  auto nearest_thigh = [&](int f) {
+    uint32_t best = 0;
+    float bd = 1e30f;
+    for (uint32_t v = 0; v < w.size(); ++v) {
+      const auto it = std::max_element(w[v].begin(), w[v].end());
+      if (it - w[v].begin() != thigh || *it < 0.5f) continue;
+      const float dd = (pos[size_t(f)][v] - pos[size_t(f)][hand]).norm();
+      if (dd < bd) bd = dd, best = v;
+    }
+    return best;
+  };
+  const uint32_t near0 = nearest_thigh(0), near2 = nearest_thigh(2);
+  REQUIRE(near0 != near2); // the arm's swing moves the nearest point
+  REQUIRE((pos[0][hand] - pos[0][near0]).norm() / rig.height < 0.7f * gs.max_gap_share);
+
+  SelfContact s;
+  s.hand = ci(Canon::LeftHand);
+  s.other = thigh;
+  s.accepted = true;
+  s.pairs.push_back({hand, knee, 0.0f});
+  ContactAnalysis a;
+  a.self.resize(poses.size());
+  for (int f : {0, 1, 2, 4, 5}) // two episodes: frames 0-2 and 4-5
+    a.self[size_t(f)] = {s};
+  std::vector<uint32_t> identity(w.size());
+  std::iota(identity.begin(), identity.end(), 0u);
+
+  const ReachGateResult r = reachable_target_pairs(a, identity, rig, poses, gs);
+  CHECK(r.slid == 5);
+  CHECK(r.dropped == 0);
+  CHECK(r.slid_frames == 5);
+  CHECK(r.slid_names == std::vector<std::string>{contact_name(s)});
+  // Episode 1 keeps frame 0's nearest point, though frame 2's hand is nearer another one;
+  // episode 2 starts at frame 4 (arm forward) and takes its own.
+  for (int f : {0, 1, 2})
+    CHECK(r.pairs[size_t(f)] == std::vector<TargetPair>{TargetPair{hand, near0}});
+  for (int f : {4, 5})
+    CHECK(r.pairs[size_t(f)] == std::vector<TargetPair>{TargetPair{hand, near2}});
+  CHECK(r.measured[0] == r.pairs[0]);
+  CHECK(r.was_slid[0][0]);
+  CHECK(r.enforced[0][0]);
+  CHECK(r.min_slid_from == Approx(plain_gap).epsilon(1e-4));
+  CHECK(r.gap_share[0][0] == Approx((pos[0][hand] - pos[0][near0]).norm() / rig.height));
+  const auto sentences = describe_reach_gate(r, "t.glb", rig.height);
+  REQUIRE(sentences.size() == 1);
+  CHECK(sentences[0].find("t.glb: contact " + contact_name(s)) == 0);
+  CHECK(sentences[0].find("nearest point of the same part") != std::string::npos);
+  CHECK(sentences[0].find("in 5 of 5 contact frames") != std::string::npos);
+
+  // Without sliding the same contact is out of reach and not enforced.
+  ReachGateSettings no_slide = gs;
+  no_slide.slide = false;
+  const ReachGateResult k = reachable_target_pairs(a, identity, rig, poses, no_slide);
+  CHECK(k.slid == 0);
+  CHECK(k.dropped == 5);
+  CHECK(k.pairs[0].empty());
+  CHECK(k.measured[0] == std::vector<TargetPair>{TargetPair{hand, knee}});
+
+  // With the source's side: a source whose own pairs are as far apart in its canonical pose (a
+  // contact made by translating the hand joint, lost in every canonical pose) has nothing the
+  // target's proportions add: nothing slides, every contact is enforced as transferred.
+  const ReachGateResult own = reachable_target_pairs(a, identity, rig, poses, gs, {&rig, &poses});
+  CHECK(own.slid == 0);
+  CHECK(own.dropped == 0);
+  CHECK(own.pairs[0] == std::vector<TargetPair>{TargetPair{hand, knee}});
+  CHECK(own.gap_share[0][0] == Approx(0.0f).margin(1e-6));
 }

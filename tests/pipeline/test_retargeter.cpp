@@ -203,10 +203,13 @@ TEST_CASE("a clip that scales the hips to 0 retargets like the clip without scal
   }
 }
 
-TEST_CASE("a contact out of reach for the target's proportions is not enforced", "[pipeline]") {
-  // The Quaternius Monk's huge gloved hands rest on its thighs; on the male base mesh the
-  // matching thigh point is about 40 cm below the hand. Enforcing it made optimize bend the
-  // whole body over (position error against copy 0.062, session 7's table).
+TEST_CASE("a contact out of reach for the target's proportions slides to where its hand is",
+          "[pipeline]") {
+  // The Quaternius Monk's huge gloved hands rest on its thighs near the knees; on the male base
+  // mesh the matching thigh point is about 40 cm below the hand. Enforcing it made optimize bend
+  // the whole body over (position error against copy 0.062, session 7's table); dropping it
+  // left the hands in the air (contact error 0.216). The contact slides to the thigh point
+  // nearest to the hand (reach_gate.h): the arms come in, the body stays upright.
   REQUIRE_SHARED_DATA();
   const Asset monk = load_asset(test::data_path("characters/quaternius_rpg_monk/Monk.gltf"));
   const Asset male = load_asset(test::data_path("characters/male_base_mesh/male_base_mesh.glb"));
@@ -214,15 +217,25 @@ TEST_CASE("a contact out of reach for the target's proportions is not enforced",
   bool said = false;
   for (const std::string& w : rt.warnings())
     said |= w.find("LeftHand-LeftUpLeg") != std::string::npos &&
-            w.find("not enforced") != std::string::npos;
+            w.find("nearest point of the same part") != std::string::npos;
   CHECK(said);
   RetargetSettings s;
+  s.method = Method::Copy;
+  const RetargetResult copy = rt.run(s);
   s.method = Method::Optimize;
   s.iterations = 10;
   const RetargetResult r = rt.run(s);
   CHECK(r.metrics.foot_accuracy == 1.0);
   CHECK(r.metrics.position_error < 2e-3); // against copy: the body stays upright
-  CHECK(r.metrics.contact_error > 0.15);  // the metric still counts the transferred pairs
+  // The slid pairs are what the metric measures: the copy's hands are 10-12 % of the height
+  // off the thighs, the optimised ones touch.
+  CHECK(copy.metrics.contact_error > 0.08);
+  CHECK(r.metrics.contact_error < 0.3 * copy.metrics.contact_error);
+  // The hips barely move: the hands came to the thighs by the arms.
+  const CanonWorld a = canon_fk(rt.target_rig(), copy.poses[40]);
+  const CanonWorld b = canon_fk(rt.target_rig(), r.poses[40]);
+  CHECK((a.pos[ci(Canon::Hips)] - b.pos[ci(Canon::Hips)]).norm() < 0.02f * rt.target_rig().height);
+  CHECK((a.pos[ci(Canon::Head)] - b.pos[ci(Canon::Head)]).norm() < 0.05f * rt.target_rig().height);
 }
 
 TEST_CASE("a planted foot stays where it was planted", "[pipeline]") {
