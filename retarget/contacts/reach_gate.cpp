@@ -4,6 +4,7 @@
 #include "retarget/contacts/vertex_groups.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <map>
 #include <utility>
@@ -185,6 +186,24 @@ ReachGateResult reachable_target_pairs(const ContactAnalysis& a, const std::vect
   return r;
 }
 
+// "21-23 % of its height apart in the copy pose (0.399-0.457 in file units)", one figure of
+// each when the range rounds to one.
+std::string gap_range(float lo, float hi, float height) {
+  char pct[64], units[64];
+  if (std::lround(100.0 * lo) == std::lround(100.0 * hi))
+    std::snprintf(pct, sizeof pct, "%.0f", 100.0 * hi);
+  else
+    std::snprintf(pct, sizeof pct, "%.0f-%.0f", 100.0 * lo, 100.0 * hi);
+  char a[32], b[32];
+  std::snprintf(a, sizeof a, "%.3g", lo * height);
+  std::snprintf(b, sizeof b, "%.3g", hi * height);
+  if (std::string(a) == b)
+    std::snprintf(units, sizeof units, "%s", b);
+  else
+    std::snprintf(units, sizeof units, "%s-%s", a, b);
+  return std::string(pct) + " % of its height apart in the copy pose (" + units + " in file units)";
+}
+
 std::vector<std::string> describe_reach_gate(const ReachGateResult& r,
                                              const std::string& target_path, float target_height) {
   auto list = [](const std::vector<std::string>& names) {
@@ -194,31 +213,26 @@ std::vector<std::string> describe_reach_gate(const ReachGateResult& r,
     return out;
   };
   std::vector<std::string> out;
-  char buf[400];
+  char buf[200];
   if (r.slid > 0) {
     const bool one = r.slid_names.size() == 1;
     std::snprintf(buf, sizeof buf,
-                  "%s %s %s %.0f-%.0f %% of its height apart in the copy pose (%.3g-%.3g in file "
-                  "units) in %d of %d contact frames: out of reach for its proportions, so the "
-                  "hand keeps to the nearest point of the same part instead (gaps now at most "
-                  "%.0f %%)",
-                  one ? "contact" : "contacts", list(r.slid_names).c_str(), one ? "is" : "are",
-                  100.0 * r.min_slid_from, 100.0 * r.max_slid_from, r.min_slid_from * target_height,
-                  r.max_slid_from * target_height, r.slid_frames, r.contact_frames,
-                  100.0 * r.max_slid_to);
-    out.push_back(target_path + ": " + buf);
+                  " in %d of %d contact frames: out of reach for its proportions, so the hand "
+                  "keeps to the nearest point of the same part instead (gaps now at most %.0f %%)",
+                  r.slid_frames, r.contact_frames, 100.0 * r.max_slid_to);
+    out.push_back(target_path + ": " + (one ? "contact " : "contacts ") + list(r.slid_names) +
+                  (one ? " is " : " are ") +
+                  gap_range(r.min_slid_from, r.max_slid_from, target_height) + buf);
   }
   if (r.dropped > 0) {
     const bool one = r.dropped_names.size() == 1;
     std::snprintf(buf, sizeof buf,
-                  "%s %s %s %.0f-%.0f %% of its height apart in the copy pose (%.3g-%.3g in file "
-                  "units) in %d of %d contact frames: out of reach for its proportions, not "
-                  "enforced there (the contact metric still counts them)",
-                  one ? "contact" : "contacts", list(r.dropped_names).c_str(), one ? "is" : "are",
-                  100.0 * r.min_dropped_gap, 100.0 * r.max_dropped_gap,
-                  r.min_dropped_gap * target_height, r.max_dropped_gap * target_height,
-                  r.dropped_frames, r.contact_frames);
-    out.push_back(target_path + ": " + buf);
+                  " in %d of %d contact frames: out of reach for its proportions%s, not enforced "
+                  "there (the contact metric still counts them)",
+                  r.dropped_frames, r.contact_frames, r.slid > 0 ? " even so" : "");
+    out.push_back(target_path + ": " + (one ? "contact " : "contacts ") + list(r.dropped_names) +
+                  (one ? " is " : " are ") +
+                  gap_range(r.min_dropped_gap, r.max_dropped_gap, target_height) + buf);
   }
   return out;
 }
