@@ -103,6 +103,7 @@ int run(int argc, char** argv) {
   in.reference = reference.empty() ? nullptr : &gt;
   Metrics m = compute_metrics(in, ms, bar.callback());
   bar.finish();
+  print_warnings(m.contact_notes);
 
   auto num = [](double v) {
     char b[32];

@@ -101,15 +101,18 @@ Metrics compute_metrics(const MetricsCase& in, const MetricsSettings& settings,
   };
   // The target pairs of every contact, out-of-reach ones slid as retargeting slides them.
   std::vector<std::vector<TargetPair>> measured;
+  std::vector<std::string> contact_notes;
   if (corr) {
     const auto& cp = copy_poses();
-    measured = reachable_target_pairs(*contacts, *corr, *in.target_rig, cp, {},
-                                      {in.source_rig, &source_poses})
-                   .measured;
+    ReachGateResult gate = reachable_target_pairs(*contacts, *corr, *in.target_rig, cp, {},
+                                                  {in.source_rig, &source_poses});
+    measured = std::move(gate.measured);
+    contact_notes = describe_reach_gate(gate, tgt.source_path, in.target_rig->height);
   }
 
   Metrics out;
   out.frames = n;
+  out.contact_notes = std::move(contact_notes);
   const float h = in.target_rig->height > 0 ? in.target_rig->height : tgt.height();
   if (!(h > 0)) throw Error(tgt.source_path, "target has no height");
 

@@ -43,6 +43,7 @@
 
 #include <array>
 #include <cstdint>
+#include <string>
 #include <vector>
 
 namespace tactile {
@@ -88,6 +89,9 @@ struct Metrics {
   double foot_accuracy = 0;
   double position_error = 0;
   bool position_from_reference = false; ///< position_error against MetricsCase::reference
+  /// What the reach gate did to the measured contacts (describe_reach_gate): empty when every
+  /// contact was measured as transferred.
+  std::vector<std::string> contact_notes;
   /// Mean over frames of ||p - p_ref|| (metres, not normalised) per canonical joint; NaN for
   /// joints absent from the target. Says where a position error comes from.
   std::array<double, kCanonCount> position_distance_per_joint{};

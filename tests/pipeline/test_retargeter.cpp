@@ -231,6 +231,10 @@ TEST_CASE("a contact out of reach for the target's proportions slides to where i
   // off the thighs, the optimised ones touch.
   CHECK(copy.metrics.contact_error > 0.08);
   CHECK(r.metrics.contact_error < 0.3 * copy.metrics.contact_error);
+  // The metrics say why they measure other pairs than the correspondence's (tactile metrics
+  // prints this).
+  REQUIRE(r.metrics.contact_notes.size() == 1);
+  CHECK(r.metrics.contact_notes[0].find("nearest point of the same part") != std::string::npos);
   // The hips barely move: the hands came to the thighs by the arms.
   const CanonWorld a = canon_fk(rt.target_rig(), copy.poses[40]);
   const CanonWorld b = canon_fk(rt.target_rig(), r.poses[40]);
