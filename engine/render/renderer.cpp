@@ -1,5 +1,7 @@
 #include "engine/render/renderer.h"
 
+#include "engine/render/label_layout.h"
+
 #include "engine/core/error.h"
 #include "engine/render/shaders_embedded.h"
 #include "engine/render/shadow_proxy.h"
@@ -422,6 +424,43 @@ struct Renderer::Impl {
   }
 
   // Label text (with backdrop) at framebuffer pixel (x, y) = top-left of the text.
+  // A view's labels; the anchored ones (over the characters) kept from covering each other
+  // (label_layout.h: the labels sharing an anchor are one group).
+  void draw_labels(const View& v, const glm::mat4& vp) {
+    std::vector<glm::vec2> at(v.labels.size());
+    std::vector<bool> shown(v.labels.size(), false);
+    std::vector<LabelBox> boxes;
+    std::vector<glm::vec3> anchors;
+    std::vector<int> group(v.labels.size(), -1);
+    for (size_t i = 0; i < v.labels.size(); ++i) {
+      const Label& l = v.labels[i];
+      glm::vec2 p = l.pixel;
+      if (l.anchored) {
+        if (!project_to_pixels(vp, l.world, float(v.width), float(v.height), p)) continue;
+        p.y -= l.size_px * 1.4f;
+        p += l.offset_px;
+        auto it = std::find(anchors.begin(), anchors.end(), l.world);
+        group[i] = int(it - anchors.begin());
+        if (it == anchors.end()) anchors.push_back(l.world);
+        const float w = font.text_width(l.text, l.size_px);
+        const float x0 = l.align == Align::Center  ? p.x - w * 0.5f
+                         : l.align == Align::Right ? p.x - w
+                                                   : p.x;
+        const float pad = std::max(3.0f, l.size_px * 0.2f);
+        boxes.push_back(
+            {x0 - pad, p.y - pad * 0.6f, x0 + w + pad, p.y + l.size_px + pad * 0.6f, group[i]});
+      }
+      at[i] = p;
+      shown[i] = true;
+    }
+    const std::vector<float> dy = separate_label_groups(boxes, int(anchors.size()), 2.0f);
+    for (size_t i = 0; i < v.labels.size(); ++i) {
+      if (!shown[i]) continue;
+      const float shift = group[i] >= 0 ? dy[size_t(group[i])] : 0.0f;
+      push_text(v.labels[i], float(v.x) + at[i].x, float(v.y) + at[i].y + shift);
+    }
+  }
+
   void push_text(const Label& l, float x, float y) {
     float w = font.text_width(l.text, l.size_px);
     if (l.align == Align::Center)
@@ -739,15 +778,7 @@ struct Renderer::Impl {
         draw_lines(v, vp, b);
       gl.DepthMask(GL_TRUE);
       gl.Disable(GL_DEPTH_TEST);
-      for (const Label& l : v.labels) {
-        glm::vec2 p = l.pixel;
-        if (l.anchored) {
-          if (!project_to_pixels(vp, l.world, float(v.width), float(v.height), p)) continue;
-          p.y -= l.size_px * 1.4f;
-          p += l.offset_px;
-        }
-        push_text(l, float(v.x) + p.x, float(v.y) + p.y);
-      }
+      draw_labels(v, vp);
       gl.Viewport(0, 0, fb_w, fb_h);
       draw_screen(fb_w, fb_h, screen);
     }

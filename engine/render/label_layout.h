@@ -1,0 +1,23 @@
+// Screen-space layout of the labels that float over the characters: each character's labels
+// (its name, then its figures) form a group anchored above its head, and two groups must not
+// cover each other when the characters come close on screen (a walk passing by, a wide name).
+// Groups that overlap are moved up, the lower one staying above its head: processed from the
+// lowest on screen up, each group rises just above every group already placed that it would
+// cover horizontally. Pure geometry on pixel boxes (y grows downwards), no GL.
+#pragma once
+
+#include <vector>
+
+namespace tactile::render {
+
+struct LabelBox {
+  float x0 = 0, y0 = 0, x1 = 0, y1 = 0; ///< pixels, y0 above y1
+  int group = 0;                        ///< the labels of one group move together
+};
+
+/// The vertical shift (<= 0: upwards, pixels) of each group 0..groups-1 that leaves at least
+/// `gap` pixels between groups that overlap horizontally. Boxes of a group outside 0..groups-1
+/// are ignored.
+std::vector<float> separate_label_groups(const std::vector<LabelBox>& boxes, int groups, float gap);
+
+} // namespace tactile::render

@@ -1,0 +1,47 @@
+// The labels over the characters do not cover each other (engine/render/label_layout.h).
+#include "engine/render/label_layout.h"
+
+#include <catch2/catch.hpp>
+
+using namespace tactile::render;
+
+TEST_CASE("label groups that overlap rise above each other; apart ones stay", "[render]") {
+  // Group 0: a name and a figures line over one character; group 1 over a taller one beside it,
+  // covering group 0's right half; group 2 far to the right.
+  const std::vector<LabelBox> boxes = {
+      {100, 200, 300, 220, 0}, {110, 222, 290, 238, 0}, // bottom 238: the lowest
+      {200, 190, 400, 210, 1}, {210, 212, 390, 228, 1}, // bottom 228, overlaps group 0
+      {600, 150, 700, 170, 2},                          // apart
+  };
+  const auto dy = separate_label_groups(boxes, 3, 2.0f);
+  REQUIRE(dy.size() == 3);
+  CHECK(dy[0] == 0.0f);                                // the lowest stays over its head
+  CHECK(dy[1] == Approx(-(228.0f - (200.0f - 2.0f)))); // its bottom 2 px over group 0's top
+  CHECK(dy[2] == 0.0f);
+
+  // A third group covering both rises above the higher of them.
+  std::vector<LabelBox> three = boxes;
+  three.push_back({150, 205, 350, 225, 3});
+  const auto d3 = separate_label_groups(three, 4, 2.0f);
+  const float top1 = 190.0f + d3[1];
+  CHECK(d3[3] == Approx(-(225.0f - (top1 - 2.0f))));
+  // No two groups that share columns overlap afterwards.
+  for (int a = 0; a < 4; ++a)
+    for (int b = a + 1; b < 4; ++b) {
+      if (a == 2 || b == 2) continue;
+      float ay0 = 1e9f, ay1 = -1e9f, by0 = 1e9f, by1 = -1e9f;
+      for (const LabelBox& x : three) {
+        if (x.group == a)
+          ay0 = std::min(ay0, x.y0 + d3[size_t(a)]), ay1 = std::max(ay1, x.y1 + d3[size_t(a)]);
+        if (x.group == b)
+          by0 = std::min(by0, x.y0 + d3[size_t(b)]), by1 = std::max(by1, x.y1 + d3[size_t(b)]);
+      }
+      CHECK((ay1 <= by0 || by1 <= ay0));
+    }
+
+  // Side by side with a gap, or a single group: nothing moves.
+  const auto apart = separate_label_groups({{0, 0, 100, 20, 0}, {110, 0, 200, 20, 1}}, 2, 2.0f);
+  CHECK(apart == std::vector<float>{0.0f, 0.0f});
+  CHECK(separate_label_groups({{0, 0, 100, 20, 0}}, 1, 2.0f) == std::vector<float>{0.0f});
+  CHECK(separate_label_groups({}, 0, 2.0f).empty());
+}
