@@ -17,12 +17,14 @@ void add_name(std::vector<std::string>& names, const std::string& name) {
   if (std::find(names.begin(), names.end(), name) == names.end()) names.push_back(name);
 }
 
-float mean_gap_share(const std::vector<TargetPair>& p, const std::vector<Vec3>& pos, float h) {
+float mean_gap_share(const std::vector<TargetPair>& p, const std::vector<Vec3>& pos, float h,
+                     const char* side = "target") {
   double gap = 0;
   for (const TargetPair& q : p) {
     if (q.a >= pos.size() || q.b >= pos.size())
-      throw Error("reach gate: target vertex " + std::to_string(std::max(q.a, q.b)) +
-                  " outside the target mesh (" + std::to_string(pos.size()) + " vertices)");
+      throw Error(std::string("reach gate: ") + side + " vertex " +
+                  std::to_string(std::max(q.a, q.b)) + " outside the " + side + " mesh (" +
+                  std::to_string(pos.size()) + " vertices)");
     gap += (pos[q.a] - pos[q.b]).norm();
   }
   return p.empty() ? 0.0f : float(gap / double(p.size())) / h;
@@ -99,7 +101,7 @@ ReachGateResult reachable_target_pairs(const ContactAnalysis& a, const std::vect
         std::vector<TargetPair> sp;
         for (const ContactVertexPair& q : c.pairs)
           sp.push_back({q.hand, q.other});
-        sg = mean_gap_share(sp, spos, source.rig->height);
+        sg = mean_gap_share(sp, spos, source.rig->height, "source");
       }
       source_gap[f].push_back(sg);
       r.gap_share[f].push_back(std::max(0.0f, mean_gap_share(plain[f].back(), pos, h) - sg));
