@@ -38,18 +38,18 @@ std::string frame_runs(const std::vector<int>& frames) {
 int run(int argc, char** argv) {
   std::string source, motion, clip, target, json_out, map_source, map_target, gap = "surface";
   bool quiet = false, brief = false;
-  ArgParser p(
-      "contacts", "--source S [--motion M | --clip C] [--target T] [--json OUT]",
-      "Detects the self-contacts of a source motion (hand groups against every other\n"
-      "vertex group, by BVH intersection and proximity, with the velocity test of the\n"
-      "paper) and the foot contacts (heels and toes), and prints a per-frame summary.\n"
-      "S gives the mesh (a BVH has none: skin its skeleton first with\n"
-      "`tactile make-character --skeleton`). --motion is a BVH or glTF clip on S's\n"
-      "skeleton (same joint names); without it --clip picks a clip of S. With --target\n"
-      "the contact vertex pairs are transferred to T's mesh through the vertex\n"
-      "correspondence. --json writes everything (per frame: contacts with parts and vertex\n"
-      "pairs, transferred pairs, foot flags).");
-  p.option("--source", "S", "source character (.glb/.gltf with a skinned mesh)", &source)
+  ArgParser p("contacts", "--source S [--motion M | --clip C] [--target T] [--json OUT]",
+              "Detects the self-contacts of a source motion (hand groups against every other\n"
+              "vertex group, by BVH intersection and proximity, with the velocity test of the\n"
+              "paper) and the foot contacts (heels and toes), and prints a per-frame summary.\n"
+              "S gives the mesh (a BVH has none: only its foot contacts are reported; skin its\n"
+              "skeleton with `tactile make-character --skeleton` for self-contacts). --motion is\n"
+              "a BVH or glTF clip on S's skeleton (same joint names); without it --clip picks a\n"
+              "clip of S. With --target the contact vertex pairs are transferred to T's mesh\n"
+              "through the vertex correspondence. --json writes everything (per frame: contacts\n"
+              "with parts and vertex pairs, transferred pairs, foot flags).");
+  p.option("--source", "S", "source character (.glb/.gltf with a skinned mesh; a .bvh: feet only)",
+           &source)
       .option("--motion", "M", "motion file on the source's skeleton (.bvh/.glb/.gltf)", &motion)
       .option("--clip", "C", "clip name or index (of M, or of S without --motion)", &clip)
       .option("--target", "T", "target character: transfer the contact pairs to its mesh", &target)
@@ -72,10 +72,14 @@ int run(int argc, char** argv) {
   if (!json_out.empty()) check_writable(json_out);
 
   Asset src = load_asset(source);
-  if (!src.character.has_mesh())
-    throw Error(source, "source needs a mesh (a BVH has none: skin its skeleton with "
-                        "`tactile make-character --skeleton " +
-                            source + "`)");
+  // A skeleton-only source (a BVH) has foot contacts but no surface for self-contacts.
+  const bool has_mesh = src.character.has_mesh();
+  const std::string skin_it =
+      "skin its skeleton with `tactile make-character --skeleton " + source + "`";
+  if (!has_mesh && !target.empty())
+    throw Error(source, "source needs a mesh for self-contacts to transfer to --target (a BVH has "
+                        "none: " +
+                            skin_it + ")");
   src.character.source_path = source;
   Motion m;
   std::string label;
@@ -90,6 +94,11 @@ int run(int argc, char** argv) {
     label = source + " [" + m.name + "]";
   }
   std::vector<std::string> warnings;
+  if (!has_mesh)
+    warnings.push_back(source +
+                       ": source has no mesh: foot contacts only (self-contacts need "
+                       "one: " +
+                       skin_it + ")");
   m = read_without_collapsed_scales(src.character.skeleton, m, motion.empty() ? source : motion,
                                     warnings);
   print_warnings(warnings);
@@ -109,7 +118,9 @@ int run(int argc, char** argv) {
   const HumanoidMap smap = map_humanoid(src.character.skeleton, map_source);
   const CanonRig srig = build_source_rig(src.character, smap, m);
   const double split = tgt ? 0.85 : 1.0;
-  ContactAnalysis a = analyze_contacts(src.character, srig, m, settings, progress(0, split));
+  ContactAnalysis a = has_mesh
+                          ? analyze_contacts(src.character, srig, m, settings, progress(0, split))
+                          : analyze_foot_contacts(src.character, srig, m, settings);
   std::vector<uint32_t> corr;
   std::optional<ReachGateResult> gate;
   std::vector<std::string> reach; // the warnings about contacts out of reach
@@ -126,10 +137,13 @@ int run(int argc, char** argv) {
   print_warnings(reach);
 
   // Summary.
-  std::printf("source  %s: %d vertices, %d triangles, height %.3f\n", source.c_str(),
-              src.character.mesh.vertex_count(), src.character.mesh.triangle_count(), a.height);
+  if (has_mesh)
+    std::printf("source  %s: %d vertices, %d triangles, height %.3f\n", source.c_str(),
+                src.character.mesh.vertex_count(), src.character.mesh.triangle_count(), a.height);
+  else
+    std::printf("source  %s: skeleton only (no mesh), height %.3f\n", source.c_str(), a.height);
   std::printf("motion  %s: %d frames at %g fps\n", label.c_str(), a.frames(), a.fps);
-  {
+  if (has_mesh) {
     VertexGroups g = build_vertex_groups(srig, src.character.mesh.triangles);
     std::printf("groups ");
     for (int k = 0; k < kCanonCount; ++k)
@@ -137,11 +151,15 @@ int run(int argc, char** argv) {
     std::printf("\n");
   }
   const float scale = a.height / settings.self.reference_height;
-  std::printf("tests   touch < %.4g, proximity < %.4g (file units), cosine > %.2f, gap measured "
-              "between %s\n",
-              settings.self.touch_distance * scale, settings.self.proximity_distance * scale,
-              settings.self.cosine_threshold, gap == "surface" ? "surfaces" : "vertices");
-  std::printf("self-contacts in %d of %d frames\n", a.frames_with_contacts(), a.frames());
+  if (has_mesh) {
+    std::printf("tests   touch < %.4g, proximity < %.4g (file units), cosine > %.2f, gap "
+                "measured between %s\n",
+                settings.self.touch_distance * scale, settings.self.proximity_distance * scale,
+                settings.self.cosine_threshold, gap == "surface" ? "surfaces" : "vertices");
+    std::printf("self-contacts in %d of %d frames\n", a.frames_with_contacts(), a.frames());
+  } else {
+    std::printf("self-contacts not detected (no mesh)\n");
+  }
   std::map<std::string, std::vector<int>> by_part;
   for (int f = 0; f < a.frames(); ++f)
     for (const auto& c : a.self[f])

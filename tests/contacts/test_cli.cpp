@@ -161,12 +161,26 @@ TEST_CASE("tactile metrics: identity result, and bad input", "[metrics]") {
   CHECK(j["penetration"].get<double>() > 0.0);    // the hand is inside the chest in 10 frames
   CHECK(j["per_frame"]["penetration"].size() == 30);
 
-  // A BVH source has no mesh; a JSON into a missing folder is refused before any work.
+  // A BVH source has no mesh: tactile contacts reports its foot contacts with a warning, and
+  // refuses to transfer self-contacts it cannot see.
   const std::string bvh = dir.file("skeleton.bvh");
   save_bvh(bvh, p.c.skeleton, p.m);
-  rc = run_command(tactile_binary() + " contacts --source " + bvh, &log);
+  const std::string feet_json = dir.file("feet.json");
+  rc = run_command(tactile_binary() + " contacts --quiet --brief --source " + bvh + " --json " +
+                       feet_json + " 2>&1",
+                   &log);
+  CHECK(rc == 0);
+  CHECK(log.find("source has no mesh: foot contacts only") != std::string::npos);
+  CHECK(log.find("self-contacts not detected (no mesh)") != std::string::npos);
+  {
+    const auto fj = nlohmann::json::parse(read_file_text(feet_json));
+    CHECK(fj["frames"] == 30);
+    CHECK(fj["frames_with_contacts"] == 0);
+    CHECK(fj["per_frame"][0]["feet"]["left_heel"] == true); // the pressing body stands still
+  }
+  rc = run_command(tactile_binary() + " contacts --source " + bvh + " --target " + glb, &log);
   CHECK(rc == 1);
-  CHECK(log.find("source needs a mesh") != std::string::npos);
+  CHECK(log.find("source needs a mesh for self-contacts to transfer") != std::string::npos);
   // tactile metrics measures it all the same, but for the self-contacts it cannot see.
   const std::string bvh_json = dir.file("bvh.json");
   rc = run_command(tactile_binary() + " metrics --quiet --source " + bvh + " --target " + glb +
