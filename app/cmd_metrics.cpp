@@ -58,10 +58,10 @@ int run(int argc, char** argv) {
   Asset src = load_asset(source);
   src.character.source_path = source;
   if (!src.character.has_mesh())
-    std::fprintf(stderr,
-                 "warning: %s: source has no mesh: no self-contacts, so contact_error is n/a "
-                 "(skin its skeleton with `tactile make-character --skeleton %s`)\n",
-                 source.c_str(), source.c_str());
+    print_warnings({source +
+                    ": source has no mesh: no self-contacts, so contact_error is n/a "
+                    "(skin its skeleton with `tactile make-character --skeleton " +
+                    source + "`)"});
   Motion sm;
   if (!motion.empty()) {
     Asset ma = load_asset(motion);

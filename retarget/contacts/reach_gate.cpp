@@ -30,18 +30,6 @@ float mean_gap_share(const std::vector<TargetPair>& p, const std::vector<Vec3>& 
   return p.empty() ? 0.0f : float(gap / double(p.size())) / h;
 }
 
-// Per canonical joint, the target vertices it owns (largest summed weight, at least 0.5: the
-// vertex groups of vertex_groups.h).
-std::array<std::vector<uint32_t>, kCanonCount> owned_vertices(const CanonRig& rig) {
-  std::array<std::vector<uint32_t>, kCanonCount> out;
-  const auto w = canonical_weights(rig);
-  for (uint32_t v = 0; v < w.size(); ++v) {
-    const auto it = std::max_element(w[v].begin(), w[v].end());
-    if (*it >= 0.5f) out[size_t(it - w[v].begin())].push_back(v);
-  }
-  return out;
-}
-
 uint32_t nearest_of(const std::vector<uint32_t>& candidates, const std::vector<Vec3>& pos,
                     const Vec3& x) {
   uint32_t best = candidates.front();
@@ -131,9 +119,10 @@ ReachGateResult reachable_target_pairs(const ContactAnalysis& a, const std::vect
     }
 
   // Pass 2: slide the out-of-reach episodes, gate every contact, gather the pairs.
+  // The target's vertex groups (vertex_groups.h): where a slid contact may land.
   std::array<std::vector<uint32_t>, kCanonCount> owned;
   if (std::find(slide_episode.begin(), slide_episode.end(), true) != slide_episode.end())
-    owned = owned_vertices(target_rig);
+    owned = build_vertex_groups(target_rig, {}).vertices;
   std::map<std::pair<int, uint32_t>, uint32_t> slid_to; // (episode, hand vertex) -> other vertex
   for (int f = 0; f < n; ++f) {
     if (a.self[f].empty()) continue;

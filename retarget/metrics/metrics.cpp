@@ -3,7 +3,6 @@
 #include "engine/core/error.h"
 #include "engine/core/kinematics.h"
 #include "engine/humanoid/humanoid.h"
-#include "retarget/contacts/reach_gate.h"
 #include "retarget/metrics/penetration_pairs.h"
 #include "retarget/metrics/penetration_rate.h"
 #include "retarget/penetration/cone_field.h"
@@ -100,15 +99,18 @@ Metrics compute_metrics(const MetricsCase& in, const MetricsSettings& settings,
     return copy;
   };
   // The target pairs of every contact, out-of-reach ones slid as retargeting slides them.
-  std::vector<std::vector<TargetPair>> measured;
-  std::vector<std::string> contact_notes;
-  if (corr) {
+  ReachGateResult own_gate;
+  const ReachGateResult* gate = in.reach;
+  if (!gate && corr) {
     const auto& cp = copy_poses();
-    ReachGateResult gate = reachable_target_pairs(*contacts, *corr, *in.target_rig, cp, {},
-                                                  {in.source_rig, &source_poses});
-    measured = std::move(gate.measured);
-    contact_notes = describe_reach_gate(gate, tgt.source_path, in.target_rig->height);
+    own_gate = reachable_target_pairs(*contacts, *corr, *in.target_rig, cp, {},
+                                      {in.source_rig, &source_poses});
+    gate = &own_gate;
   }
+  static const std::vector<std::vector<TargetPair>> kNoPairs;
+  const auto& measured = gate ? gate->measured : kNoPairs;
+  std::vector<std::string> contact_notes;
+  if (gate) contact_notes = describe_reach_gate(*gate, tgt.source_path, in.target_rig->height);
 
   Metrics out;
   out.frames = n;

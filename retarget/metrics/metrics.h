@@ -38,6 +38,7 @@
 #include "engine/core/progress.h"
 #include "retarget/canon/canon_rig.h"
 #include "retarget/contacts/contact_analysis.h"
+#include "retarget/contacts/reach_gate.h"
 
 #include <nlohmann/json.hpp>
 
@@ -74,6 +75,10 @@ struct MetricsCase {
   const Motion* result = nullptr;                        ///< retargeted motion on target's skeleton
   const ContactAnalysis* contacts = nullptr;             ///< of source_motion on source
   const std::vector<uint32_t>* correspondence = nullptr; ///< source vertex -> target vertex
+  /// The reach gate of contacts through correspondence (reach_gate.h, with the source's side),
+  /// when the caller has it (the Retargeter): its `measured` pairs are what contact_error
+  /// measures. Null: run here.
+  const ReachGateResult* reach = nullptr;
   /// Optional ground truth on the target's skeleton (bind_motion.h), the same clip as
   /// source_motion (resampled to its rate; at least as many frames): position_error is then
   /// measured against it instead of against `copy`.

@@ -20,7 +20,8 @@ struct Retargeter::Impl {
   CanonRig source_rig, target_rig;
   ContactAnalysis contacts;
   std::vector<uint32_t> correspondence;
-  std::vector<std::vector<TargetPair>> target_pairs;
+  std::vector<std::vector<TargetPair>> target_pairs; // the enforced ones (reach.pairs)
+  ReachGateResult reach;                             // what the metrics measure too
   std::vector<CanonPose> source_poses, copy_poses;
   std::vector<std::string> warnings;
   std::unique_ptr<CollisionDetector> detector; // target, all pairs, for the overlay
@@ -58,11 +59,10 @@ Retargeter::Retargeter(const Character& source, const Motion& motion, const Char
       report_progress(progress, 0.75, "vertex correspondence");
       I.correspondence = compute_correspondence(I.source_rig, I.target_rig, {}, sub(0.75, 0.95));
       // Contacts out of reach for the target's proportions are not enforced (reach_gate.h).
-      ReachGateResult gate =
-          reachable_target_pairs(I.contacts, I.correspondence, I.target_rig, I.copy_poses, {},
-                                 {&I.source_rig, &I.source_poses});
-      I.target_pairs = std::move(gate.pairs);
-      for (std::string& w : describe_reach_gate(gate, target.source_path, I.target_rig.height))
+      I.reach = reachable_target_pairs(I.contacts, I.correspondence, I.target_rig, I.copy_poses, {},
+                                       {&I.source_rig, &I.source_poses});
+      I.target_pairs = I.reach.pairs;
+      for (std::string& w : describe_reach_gate(I.reach, target.source_path, I.target_rig.height))
         I.warnings.push_back(std::move(w));
     }
   } else {
@@ -155,6 +155,7 @@ Metrics Retargeter::evaluate(const Motion& result, const RetargetSettings& setti
   mc.result = &result;
   mc.contacts = &I.contacts;
   mc.correspondence = I.correspondence.empty() ? nullptr : &I.correspondence;
+  mc.reach = I.correspondence.empty() ? nullptr : &I.reach;
   mc.reference = reference;
   MetricsSettings ms;
   ms.sigma = settings.weights.sigma;
