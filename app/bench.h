@@ -63,6 +63,10 @@ struct AreaRegistrar {
 
 /// Median of the values (0 for none).
 double median(std::vector<double> v);
+/// CPU time of the whole process (all threads) in milliseconds, for figures beside wall times.
+double process_cpu_ms();
+/// Wall-clock time in milliseconds from an arbitrary origin (steady clock).
+double wall_ms();
 /// Runs f `runs` times (at least once) and returns the median wall time in milliseconds.
 template <class F> double median_ms(int runs, F&& f) {
   std::vector<double> t;

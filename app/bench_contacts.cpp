@@ -23,9 +23,7 @@
 #include "retarget/contacts/correspondence.h"
 #include "retarget/metrics/metrics.h"
 
-#include <chrono>
 #include <cmath>
-#include <ctime>
 #include <filesystem>
 #include <optional>
 
@@ -33,18 +31,6 @@ namespace {
 
 using namespace tactile;
 namespace fs = std::filesystem;
-
-double cpu_ms() {
-  timespec t;
-  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
-  return double(t.tv_sec) * 1e3 + double(t.tv_nsec) * 1e-6;
-}
-
-double now_ms() {
-  return std::chrono::duration<double, std::milli>(
-             std::chrono::steady_clock::now().time_since_epoch())
-      .count();
-}
 
 /// Both arms swing from the T-pose down to the sides of the body and back, period 100 frames,
 /// forearms slightly bent inwards, so the hands brush the hips and thighs at the bottom.
@@ -93,10 +79,10 @@ struct Timed {
 template <class F> Timed time_runs(int runs, F&& f) {
   std::vector<double> w, c;
   for (int r = 0; r < std::max(1, runs); ++r) {
-    const double c0 = cpu_ms(), w0 = now_ms();
+    const double c0 = bench::process_cpu_ms(), w0 = bench::wall_ms();
     f();
-    w.push_back(now_ms() - w0);
-    c.push_back(cpu_ms() - c0);
+    w.push_back(bench::wall_ms() - w0);
+    c.push_back(bench::process_cpu_ms() - c0);
   }
   return {bench::median(w), bench::median(c)};
 }

@@ -21,8 +21,6 @@
 #include "retarget/penetration/cone_field.h"
 
 #include <algorithm>
-#include <chrono>
-#include <ctime>
 #include <filesystem>
 #include <map>
 
@@ -30,18 +28,6 @@ namespace {
 
 using namespace tactile;
 namespace fs = std::filesystem;
-
-double cpu_ms() {
-  timespec t;
-  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
-  return double(t.tv_sec) * 1e3 + double(t.tv_nsec) * 1e-6;
-}
-
-double now_ms() {
-  return std::chrono::duration<double, std::milli>(
-             std::chrono::steady_clock::now().time_since_epoch())
-      .count();
-}
 
 /// 60 frames from the T-pose to arms lowered by 86 degrees into the torso.
 Motion arms_down(const Skeleton& s, int frames) {
@@ -147,11 +133,11 @@ FrameTimes time_collision(const Character& c, const std::vector<const Motion*>& 
   double found = 0, exact = 0;
   for (int r = 0; r < std::max(1, runs); ++r)
     for (const auto& p : posed) {
-      const double c0 = cpu_ms(), w0 = now_ms();
+      const double c0 = bench::process_cpu_ms(), w0 = bench::wall_ms();
       d.update(p);
       d.intersecting(pairs);
-      wall.push_back(now_ms() - w0);
-      cpu.push_back(cpu_ms() - c0);
+      wall.push_back(bench::wall_ms() - w0);
+      cpu.push_back(bench::process_cpu_ms() - c0);
       found += double(pairs.size());
       exact += double(d.last_stats().exact_tests);
     }
@@ -254,10 +240,10 @@ void bench_geometry(const bench::Options& o, bench::Report& r) {
   GeodesicTable table;
   const int geo_runs = std::max(1, std::min(o.runs, 3));
   for (int k = 0; k < geo_runs; ++k) {
-    const double c0 = cpu_ms(), w0 = now_ms();
+    const double c0 = bench::process_cpu_ms(), w0 = bench::wall_ms();
     table = GeodesicTable(big.mesh);
-    wall.push_back(now_ms() - w0);
-    cpu.push_back(cpu_ms() - c0);
+    wall.push_back(bench::wall_ms() - w0);
+    cpu.push_back(bench::process_cpu_ms() - c0);
   }
   const std::string vname = std::to_string(big.mesh.vertex_count()) + " vertices";
   r.add("geodesic_precompute_s", bench::median(wall) / 1000.0, "s",

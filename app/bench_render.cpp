@@ -11,7 +11,6 @@
 
 #include <chrono>
 #include <cstdio>
-#include <ctime>
 #include <filesystem>
 #include <fstream>
 #include <thread>
@@ -59,12 +58,6 @@ struct Split {
   double cpu = 0; ///< process CPU time per frame (all threads), mean
 };
 
-double process_cpu_ms() {
-  timespec t{};
-  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
-  return double(t.tv_sec) * 1e3 + double(t.tv_nsec) * 1e-6;
-}
-
 Split measure(const std::vector<Track>& tracks, int w, int h, int samples, int frames) {
   ComposeOptions co;
   co.width = w;
@@ -81,7 +74,7 @@ Split measure(const std::vector<Track>& tracks, int w, int h, int samples, int f
   std::vector<double> c, d, rd, tot;
   double cpu0 = 0;
   for (int i = -2; i < frames; ++i) { // two warm-up frames (shader variants compile)
-    if (i == 0) cpu0 = process_cpu_ms();
+    if (i == 0) cpu0 = bench::process_cpu_ms();
     auto t0 = Clock::now();
     Scene s = comp.frame(std::max(i, 0) % comp.frame_count());
     double tc = ms_since(t0);
@@ -99,7 +92,7 @@ Split measure(const std::vector<Track>& tracks, int w, int h, int samples, int f
     rd.push_back(tr);
     tot.push_back(tc + td + tr);
   }
-  const double cpu = (process_cpu_ms() - cpu0) / std::max(frames, 1);
+  const double cpu = (bench::process_cpu_ms() - cpu0) / std::max(frames, 1);
   return {bench::median(c), bench::median(d), bench::median(rd), bench::median(tot), cpu};
 }
 

@@ -10,18 +10,11 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdlib>
-#include <ctime>
 #include <thread>
 
 namespace {
 
 using namespace tactile;
-
-double process_cpu_ms() {
-  timespec t{};
-  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
-  return double(t.tv_sec) * 1e3 + double(t.tv_nsec) * 1e-6;
-}
 
 double percentile(std::vector<double> v, double q) {
   if (v.empty()) return 0;
@@ -89,10 +82,10 @@ void bench_view(const bench::Options& o, bench::Report& r) {
   for (int i = 0; i < 3; ++i)
     app->draw_frame(); // warm-up (shader variants)
   std::vector<double> idle;
-  const double cpu0 = process_cpu_ms();
+  const double cpu0 = bench::process_cpu_ms();
   for (int i = 0; i < frames; ++i)
     idle.push_back(app->draw_frame());
-  const double cpu = (process_cpu_ms() - cpu0) / frames;
+  const double cpu = (bench::process_cpu_ms() - cpu0) / frames;
   const double med = bench::median(idle);
   r.add("fps", med > 0 ? 1000.0 / med : 0, "frames/s", "playing, median frame time");
   r.add("frame_ms", med, "ms", "median frame time (events, UI, scene, ImGui, swap)");
