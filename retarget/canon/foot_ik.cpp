@@ -10,12 +10,20 @@ constexpr Canon kUp[2] = {Canon::LeftUpLeg, Canon::RightUpLeg};
 constexpr Canon kKnee[2] = {Canon::LeftLeg, Canon::RightLeg};
 constexpr Canon kFoot[2] = {Canon::LeftFoot, Canon::RightFoot};
 constexpr Canon kToe[2] = {Canon::LeftToeBase, Canon::RightToeBase};
+constexpr float kReferenceFps = 30;        // the rate of the thresholds below
+constexpr float kPlantedPerFrame = 0.003f; // x h per frame at kReferenceFps
+constexpr int kBlendFrames = 5;            // at kReferenceFps
+
+float rate_or_reference(float fps) {
+  return fps > 0 && std::isfinite(fps) ? fps : kReferenceFps;
+}
 
 } // namespace
 
 std::vector<std::array<bool, 2>> san_foot_contacts(const CanonRig& source,
-                                                   const std::vector<CanonPose>& poses) {
+                                                   const std::vector<CanonPose>& poses, float fps) {
   const float h = source.nkn_height > 0 ? source.nkn_height : source.height;
+  const float limit = kPlantedPerFrame * (kReferenceFps / rate_or_reference(fps));
   std::vector<std::array<bool, 2>> out(poses.size(), {false, false});
   std::vector<CanonWorld> w(poses.size());
   for (size_t f = 0; f < poses.size(); ++f)
@@ -25,10 +33,14 @@ std::vector<std::array<bool, 2>> san_foot_contacts(const CanonRig& source,
     for (int s = 0; s < 2; ++s) {
       float df = (w[f].pos[ci(kFoot[s])] - w[g].pos[ci(kFoot[s])]).norm() / h;
       float dt = (w[f].pos[ci(kToe[s])] - w[g].pos[ci(kToe[s])]).norm() / h;
-      out[f][s] = df < 0.003f && dt < 0.003f;
+      out[f][s] = df < limit && dt < limit;
     }
   }
   return out;
+}
+
+int san_blend_frames(float fps) {
+  return std::max(1, int(std::lround(kBlendFrames * rate_or_reference(fps) / kReferenceFps)));
 }
 
 void two_bone_ik(const CanonRig& rig, CanonPose& pose, int side, const Vec3& goal) {

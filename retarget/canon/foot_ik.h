@@ -1,9 +1,12 @@
 // The `copy-ik` baseline's foot fix (SAN-style, DESIGN.md): a foot is planted where the
-// source's toe and foot joints both move less than 0.003 x h per frame (h = the source's NKN
-// height); each planted run's target foot position is the mean of the copied positions over
-// the run; the correction is blended in and out over +-5 frames with 2t^3 - 3t^2 + 1; then an
-// analytic two-bone IK on thigh and shin reaches it, keeping the knee's bend plane and the
-// foot's world orientation.
+// source's toe and foot joints both move less than 0.003 x h per frame of 30 fps (h = the
+// source's NKN height), i.e. 0.09 h per second at any frame rate; each planted run's target
+// foot position is the mean of the copied positions over the run; the correction is blended in
+// and out over +-5 frames of 30 fps (1/6 s) with 2t^3 - 3t^2 + 1; then an analytic two-bone IK
+// on thigh and shin reaches it, keeping the knee's bend plane and the foot's world orientation.
+// Rates: the thresholds are the paper's data rate's (30 fps, as the foot-contact detector's,
+// foot_contacts.h); at 120 fps a per-frame 0.003 h let a foot moving at 0.36 h/s (65 cm/s)
+// count as planted and pinned lifting and landing feet to the run's mean.
 #pragma once
 
 #include "retarget/canon/canon_rig.h"
@@ -14,15 +17,20 @@
 namespace tactile {
 
 /// Per frame, planted flags of the left and right foot from the source motion (canonical).
-std::vector<std::array<bool, 2>> san_foot_contacts(const CanonRig& source,
-                                                   const std::vector<CanonPose>& source_poses);
+/// `fps` is the poses' rate.
+std::vector<std::array<bool, 2>>
+san_foot_contacts(const CanonRig& source, const std::vector<CanonPose>& source_poses, float fps);
 
 /// Two-bone IK: changes the thigh/shin/foot local rotations of `pose` so that the foot joint of
 /// `side` (0 left, 1 right) reaches `goal` (clamped to the leg's reach), foot orientation kept.
 void two_bone_ik(const CanonRig& rig, CanonPose& pose, int side, const Vec3& goal);
 
-/// Applies the SAN foot fix to target poses in place.
+/// Frames of the blend at `fps`: 5 at 30 fps, the same time at other rates (at least 1).
+int san_blend_frames(float fps);
+
+/// Applies the SAN foot fix to target poses in place (`blend_frames`: san_blend_frames of
+/// their rate).
 void fix_feet(const CanonRig& target, const std::vector<std::array<bool, 2>>& planted,
-              std::vector<CanonPose>& poses, int blend_frames = 5);
+              std::vector<CanonPose>& poses, int blend_frames);
 
 } // namespace tactile

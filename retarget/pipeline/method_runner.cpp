@@ -98,7 +98,8 @@ std::vector<CanonPose> MethodRunner::run(const RetargetSettings& settings, const
     break;
   case Method::CopyIk: {
     std::vector<CanonPose> src(in.source_poses.begin(), in.source_poses.begin() + n);
-    fix_feet(I.target_rig, san_foot_contacts(I.source_rig, src), out);
+    const float fps = float(in.contacts.fps);
+    fix_feet(I.target_rig, san_foot_contacts(I.source_rig, src, fps), out, san_blend_frames(fps));
     break;
   }
   case Method::Optimize: {
