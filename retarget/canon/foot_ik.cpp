@@ -133,4 +133,9 @@ void fix_feet(const CanonRig& target, const std::vector<std::array<bool, 2>>& pl
   }
 }
 
+void san_foot_fix(const CanonRig& source, const std::vector<CanonPose>& source_poses,
+                  const CanonRig& target, std::vector<CanonPose>& poses, float fps) {
+  fix_feet(target, san_foot_contacts(source, source_poses, fps), poses, san_blend_frames(fps));
+}
+
 } // namespace tactile

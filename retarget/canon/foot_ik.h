@@ -33,4 +33,9 @@ int san_blend_frames(float fps);
 void fix_feet(const CanonRig& target, const std::vector<std::array<bool, 2>>& planted,
               std::vector<CanonPose>& poses, int blend_frames);
 
+/// The whole fix: the source's planted feet (san_foot_contacts at `fps`, the rate of both pose
+/// lists) held on the target poses, blended over san_blend_frames(fps).
+void san_foot_fix(const CanonRig& source, const std::vector<CanonPose>& source_poses,
+                  const CanonRig& target, std::vector<CanonPose>& poses, float fps);
+
 } // namespace tactile

@@ -98,8 +98,7 @@ std::vector<CanonPose> MethodRunner::run(const RetargetSettings& settings, const
     break;
   case Method::CopyIk: {
     std::vector<CanonPose> src(in.source_poses.begin(), in.source_poses.begin() + n);
-    const float fps = float(in.contacts.fps);
-    fix_feet(I.target_rig, san_foot_contacts(I.source_rig, src, fps), out, san_blend_frames(fps));
+    san_foot_fix(I.source_rig, src, I.target_rig, out, float(in.contacts.fps));
     break;
   }
   case Method::Optimize: {

@@ -473,7 +473,7 @@ std::vector<CanonPose> NetworkRetargeter::run(const std::vector<CanonPose>& sour
   }
   if (settings.method == Method::NetworkIk) {
     std::vector<CanonPose> src(source_poses.begin(), source_poses.begin() + n);
-    fix_feet(I.target_rig, san_foot_contacts(I.source_rig, src, fps), out, san_blend_frames(fps));
+    san_foot_fix(I.source_rig, src, I.target_rig, out, fps);
   }
   report_progress(progress, 1.0, method_name(settings.method));
   return out;
