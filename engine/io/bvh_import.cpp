@@ -97,17 +97,25 @@ private:
   std::vector<bool> absolute_;
 };
 
-/// The floor level a convention implies: the lowest y of any non-root joint over the whole clip
-/// (an extra root such as RL_BoneRoot sits on the floor whatever the feet do).
+/// The floor level a convention implies: per frame the lowest y of any non-root joint (an extra
+/// root such as RL_BoneRoot sits on the floor whatever the feet do), and over the clip the 5 %
+/// quantile of those, so that a few glitched frames do not set it (cmu_16_36 dips 10 cm under
+/// its floor at frame 1); the lowest of all for clips under 20 frames.
 double lowest_y(const bvh::File& f, const Rig& rig) {
   std::vector<Vec3d> p;
-  double lo = std::numeric_limits<double>::max();
+  std::vector<double> low;
+  low.reserve(size_t(f.frames));
   for (int fr = 0; fr < f.frames; ++fr) {
     rig.positions(fr, p);
+    double lo = std::numeric_limits<double>::max();
     for (int j = 0; j < rig.size(); ++j)
       if (f.joints[j].parent >= 0 || rig.size() == 1) lo = std::min(lo, p[j].y());
+    low.push_back(lo);
   }
-  return lo;
+  if (low.empty()) return 0;
+  const size_t k = low.size() / 20;
+  std::nth_element(low.begin(), low.begin() + std::ptrdiff_t(k), low.end());
+  return low[k];
 }
 
 /// Picks the position-channel convention of every joint (see bvh_import.h). Returns the warning
@@ -182,8 +190,8 @@ double rest_lift(const bvh::File& f, const Rig& rig, double clip_height, double 
   if (std::abs(lift) <= 0.1 * clip_height) return 0;
   why = "BVH rest pose: the root OFFSET is zero, which put the rest pose's feet " +
         fmt("%.2f m", std::abs(lift) * unit) + (lift > 0 ? " below" : " above") +
-        " the floor the clip stands on (its lowest joint, y = " + fmt("%.2f m", floor * unit) +
-        "); the rest pose's root was moved to stand on it";
+        " the floor the clip stands on (its lowest joints over the frames, y = " +
+        fmt("%.2f m", floor * unit) + "); the rest pose's root was moved to stand on it";
   return lift;
 }
 

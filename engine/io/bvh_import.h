@@ -22,9 +22,11 @@
 //    Blender's BVH exporter writes and its importer reads;
 //  - offset + channels: the channels add to the OFFSET, as the iClone CC_Base files need.
 //  They agree when the OFFSET is zero. Otherwise both are tried for the roots and the one whose
-//  lowest non-root joint over the whole clip is nearer to y = 0 wins (the feet touch the floor
-//  at some point; the first frames alone are not enough: cmu_001_14 starts with its feet 1.7 m
-//  above the floor it reaches later, cmu_003_01 0.4 m above it). The choice goes into
+//  floor is nearer to y = 0 wins; the floor is the lowest non-root joint per frame, its 5 %
+//  quantile over the whole clip (the feet touch the floor at some point; the first frames alone
+//  are not enough: cmu_001_14 starts with its feet 1.7 m above the floor it reaches later,
+//  cmu_003_01 0.4 m above it; a few glitched frames do not count: cmu_16_36 dips 10 cm under its
+//  floor at frame 1; under 20 frames the lowest of all). The choice goes into
 //  Asset::warnings with both floor heights. For other joints with position channels, "absolute" is
 //  taken when the channel values stay nearer to the OFFSET than to zero. Missing position axes
 //  (e.g. only Yposition) keep the OFFSET's value.
@@ -34,7 +36,7 @@
 // stands on. Everything that measures the motion from its rest pose (the hips' height over the
 // ground, foot contacts, the copy's hips) then sees the figure floating a leg length up. So when
 // the rest pose is upright (its vertical extent is at least half the figure's) and its lowest
-// joint misses the clip's floor (the lowest non-root joint over the whole clip, as above) by more
+// joint misses the clip's floor (as above) by more
 // than a tenth of the figure's height, the roots' rest translation is moved up or down to stand
 // on that floor, with a warning. The motion's channels are not changed.
 //

@@ -152,14 +152,14 @@ TEST_CASE("BVH: zero End Sites are dropped, duplicate names made unique", "[io]"
 }
 
 namespace {
-// A hips joint with a leg of 85 cm and a 5 cm foot End Site, the root OFFSET at `root_y`, two
-// frames with the root channels at (0, y0, 0) and (10, y1, 0), no rotation.
-std::string leg_bvh(const std::string& root_y, const std::string& y0, const std::string& y1) {
-  return std::string(R"(HIERARCHY
+// A hips joint with a leg of 85 cm and a 5 cm foot End Site, the root OFFSET at `root_y`, frame
+// k with the root channels at (10 k, ys[k], 0), no rotation.
+std::string leg_bvh_frames(const std::string& root_y, const std::vector<std::string>& ys) {
+  std::string t = std::string(R"(HIERARCHY
 ROOT Hips
 {
-  OFFSET 0 )") +
-         root_y + R"( 0
+  OFFSET 0 )") + root_y +
+                  R"( 0
   CHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation
   JOINT Leg
   {
@@ -177,10 +177,16 @@ ROOT Hips
   }
 }
 MOTION
-Frames: 2
-Frame Time: 0.0333333
-)" + "0 " +
-         y0 + " 0 0 0 0 0 0 0 0 0 0\n" + "10 " + y1 + " 0 0 0 0 0 0 0 0 0 0\n";
+Frames: )" + std::to_string(ys.size()) +
+                  "\nFrame Time: 0.0333333\n";
+  for (size_t k = 0; k < ys.size(); ++k)
+    t += std::to_string(10 * k) + " " + ys[k] + " 0 0 0 0 0 0 0 0 0 0\n";
+  return t;
+}
+
+// Two frames: the root at (0, y0, 0) and (10, y1, 0).
+std::string leg_bvh(const std::string& root_y, const std::string& y0, const std::string& y1) {
+  return leg_bvh_frames(root_y, {y0, y1});
 }
 } // namespace
 
@@ -231,6 +237,24 @@ TEST_CASE("BVH: a zero root OFFSET gets the rest height of the clip's floor", "[
     CHECK_FALSE(has_warning(a, "BVH rest pose"));
     CHECK(a.character.skeleton.rest[0].translation.norm() == 0.0f);
   }
+}
+
+TEST_CASE("BVH: a few glitched frames do not set the clip's floor", "[io]") {
+  // 40 frames standing with the hips at 92 cm (the foot End Site 2 cm up), frame 1 dipping
+  // 30 cm under that floor: the rest pose stands on the floor of the other frames.
+  std::vector<std::string> ys(40, "92");
+  ys[1] = "62";
+  LoadOptions o;
+  o.bvh_scale = 0.01f;
+  TempDir d;
+  Asset a = load_bvh(write(d, "glitch.bvh", leg_bvh_frames("0", ys)), o);
+  CHECK(has_warning(a, "BVH rest pose: the root OFFSET is zero"));
+  CHECK(a.character.skeleton.rest[0].translation.isApprox(Vec3(0, 0.92f, 0), 1e-5f));
+  CHECK(world(a, 1, "Hips").isApprox(Vec3(0.10f, 0.62f, 0), 1e-5f)); // the motion is unchanged
+  // Under 20 frames every frame counts: the same glitch in 10 frames sets the floor.
+  ys.resize(10);
+  Asset b = load_bvh(write(d, "short.bvh", leg_bvh_frames("0", ys)), o);
+  CHECK(b.character.skeleton.rest[0].translation.isApprox(Vec3(0, 0.62f, 0), 1e-5f));
 }
 
 TEST_CASE("BVH: position channels on a non-root joint, partial and in any order", "[io]") {
