@@ -54,12 +54,12 @@ int run(int argc, char** argv) {
   std::string overlays = "contacts,penetrations,feet,labels";
   std::vector<std::string> targets, methods;
   int width = 1280, height = 720, frames = 0, samples = 0;
-  bool quiet = false;
+  bool quiet = false, follow = false;
   SettingsFlags sf;
   ArgParser p(
       "render",
       "[--source S] [--motion M | --clip C] [--target T ...] [--methods copy,optimize,...] "
-      "[--out OUT.mp4|OUT_DIR/] [--width W --height H --fps F --camera front|side|orbit "
+      "[--out OUT.mp4|OUT_DIR/] [--width W --height H --fps F --camera front|side|orbit --follow "
       "--overlays LIST --frames N]",
       "Renders the source motion and its retargets onto each target (one per method) side\n"
       "by side, offscreen (OSMesa: no display needed), to an H.264 .mp4 (ffmpeg, even sizes)\n"
@@ -80,6 +80,10 @@ int run(int argc, char** argv) {
       .option("--width", "W", "frame width in pixels (default 1280; even for video)", &width)
       .option("--height", "H", "frame height in pixels (default 720; even for video)", &height)
       .option("--camera", "MODE", "front | side | orbit (default front)", &camera)
+      .flag("--follow",
+            "the camera follows the characters over the floor, framed on one instant instead "
+            "of their whole path (clips that travel)",
+            &follow)
       .option("--layout", "MODE", "auto | row | grid (default auto: a row up to 4 characters)",
               &layout)
       .option("--overlays", "LIST",
@@ -99,6 +103,7 @@ int run(int argc, char** argv) {
   rs.compose.height = height;
   rs.compose.fps = std::isnan(sf.fps) ? 30.0f : float(sf.fps);
   rs.compose.frames = std::max(0, frames);
+  rs.compose.follow = follow;
   rs.samples = std::max(0, samples);
   rs.output.path = out;
   if (frames < 0) throw UsageError("--frames must be positive");

@@ -32,6 +32,17 @@ glm::vec3 rotate_y(const glm::vec3& v, float yaw) {
   return {c * v.x + s * v.z, v.y, -s * v.x + c * v.z};
 }
 
+// Linear interpolation of samples taken at `times` (increasing), clamped at the ends.
+glm::vec3 lerp_samples(const std::vector<double>& times, const std::vector<glm::vec3>& v,
+                       double t) {
+  if (v.empty()) return glm::vec3(0);
+  if (t <= times.front() || v.size() == 1) return v.front();
+  if (t >= times.back()) return v.back();
+  const size_t k = size_t(std::upper_bound(times.begin(), times.end(), t) - times.begin());
+  const double a = (t - times[k - 1]) / std::max(times[k] - times[k - 1], 1e-12);
+  return glm::mix(v[k - 1], v[k], float(a));
+}
+
 Light light_for(float yaw) {
   Light l;
   l.key_dir = rotate_y({-0.5f, 0.8f, 0.6f}, yaw);
@@ -140,6 +151,31 @@ Composer::Composer(std::vector<Track> tracks, ComposeOptions options)
   }
   typical_height_ = std::max(max_h, 1e-3f);
 
+  // Follow: each track's bounds 4 times per second (a vertex subsample is enough to frame).
+  std::vector<std::vector<Bounds>> instant;
+  if (options_.follow) {
+    const int count = std::clamp(int(std::ceil(duration * 4.0)) + 1, 2, 400);
+    for (int k = 0; k < count; ++k)
+      follow_times_.push_back(duration * k / double(count - 1));
+    instant.resize(size_t(n));
+    heads_.resize(size_t(n));
+    for (int i = 0; i < n; ++i) {
+      const Track& t = tracks_[size_t(i)];
+      const Character& c = *t.character;
+      const int stride = std::max(1, c.mesh.vertex_count() / 4000);
+      for (double time : follow_times_) {
+        sample_pose(c.skeleton, t.motion.get(), time, local);
+        forward_kinematics(c.skeleton, local, world);
+        skinning_matrices(c.skin, world, skin);
+        Bounds b;
+        for (int v = 0; v < c.mesh.vertex_count(); v += stride)
+          b.extend(to_glm(skin_vertex(c, skin, v)));
+        instant[size_t(i)].push_back(b);
+        heads_[size_t(i)].push_back({b.center().x, b.max.y, b.center().z});
+      }
+    }
+  }
+
   // Placement: lift each bind pose onto the floor; in a row, pack left to right and centre.
   offsets_.assign(size_t(n), glm::vec3(0));
   for (int i = 0; i < n; ++i) {
@@ -175,6 +211,27 @@ Composer::Composer(std::vector<Track> tracks, ComposeOptions options)
     cam.target = target;
     return cam;
   };
+  // The box a cell's camera frames: its swept bounds, or when following the largest extent
+  // its tracks take at one instant, placed at time 0 (the path then moves the camera).
+  auto framed_box = [&](Cell& cell) {
+    if (!options_.follow) return cell.bounds;
+    glm::vec3 extent(0);
+    float lo = std::numeric_limits<float>::max(), hi = -lo;
+    for (size_t k = 0; k < follow_times_.size(); ++k) {
+      Bounds u;
+      for (int i : cell.tracks)
+        u.extend(instant[size_t(i)][k].translated(offsets_[size_t(i)]));
+      cell.path.push_back(u.center());
+      extent = glm::max(extent, u.size());
+      lo = std::min(lo, u.min.y);
+      hi = std::max(hi, u.max.y);
+    }
+    const glm::vec3 c0 = cell.path.front();
+    Bounds box;
+    box.extend(glm::vec3(c0.x - 0.5f * extent.x, lo, c0.z - 0.5f * extent.z));
+    box.extend(glm::vec3(c0.x + 0.5f * extent.x, hi, c0.z + 0.5f * extent.z));
+    return box;
+  };
   // Label block heights (see at_time): a row puts them above the heads, a grid in the corner.
   auto label_px = [&](int track, float view_h, bool in_grid) {
     if (!options_.overlays.labels) return 0.0f;
@@ -201,6 +258,26 @@ Composer::Composer(std::vector<Track> tracks, ComposeOptions options)
       cursor = along[size_t(i)] + c + r + gap;
     }
     float total = cursor - gap;
+    if (options_.follow) {
+      // Following, the tracks travel together: each is placed the gap beyond its left
+      // neighbour at every sampled instant, not beyond its neighbour's whole path.
+      auto span = [&](int i, size_t k) {
+        const Bounds& b = instant[size_t(i)][k];
+        const float c = glm::dot(b.center(), axis), r = glm::dot(b.size() * 0.5f, glm::abs(axis));
+        return std::array<float, 2>{c - r, c + r};
+      };
+      along[0] = 0;
+      for (int i = 1; i < n; ++i) {
+        float o = -std::numeric_limits<float>::max();
+        for (size_t k = 0; k < follow_times_.size(); ++k)
+          o = std::max(o, along[size_t(i - 1)] + span(i - 1, k)[1] + gap - span(i, k)[0]);
+        along[size_t(i)] = o;
+      }
+      const float lo = along[0] + span(0, 0)[0], hi = along[size_t(n - 1)] + span(n - 1, 0)[1];
+      for (float& a : along)
+        a -= lo; // the group spans [0, total] at time 0, as without following
+      total = hi - lo;
+    }
     for (int i = 0; i < n; ++i) {
       glm::vec3 d = axis * (along[size_t(i)] - total * 0.5f);
       offsets_[size_t(i)].x += d.x;
@@ -216,7 +293,7 @@ Composer::Composer(std::vector<Track> tracks, ComposeOptions options)
     float top = 0;
     for (int i = 0; i < n; ++i)
       top = std::max(top, label_px(i, float(options_.height), false));
-    cell.camera = make_camera(cell.bounds, float(options_.width), float(options_.height), top);
+    cell.camera = make_camera(framed_box(cell), float(options_.width), float(options_.height), top);
     cells_.push_back(cell);
   } else {
     float content_aspect = 0.6f;
@@ -239,8 +316,9 @@ Composer::Composer(std::vector<Track> tracks, ComposeOptions options)
       if (cy > 0) ++cell.y, --cell.height;
       cell.tracks = {i};
       cell.bounds = swept_[size_t(i)].translated(offsets_[size_t(i)]);
-      cell.camera = make_camera(cell.bounds, float(cell.width), float(std::max(cell.height, 1)),
-                                label_px(i, float(cell.height), true));
+      cell.camera =
+          make_camera(framed_box(cell), float(cell.width), float(std::max(cell.height, 1)),
+                      label_px(i, float(cell.height), true));
       cells_.push_back(cell);
     }
   }
@@ -267,6 +345,17 @@ void Composer::update_track(int i, std::shared_ptr<const Motion> motion,
   t.overlays = std::move(overlays);
 }
 
+OrbitCamera Composer::camera_at(int c, double t) const {
+  const Cell& cell = cells_[size_t(c)];
+  OrbitCamera cam = cell.camera;
+  if (!cell.path.empty()) {
+    const glm::vec3 d = lerp_samples(follow_times_, cell.path, t) - cell.path.front();
+    cam.target.x += d.x;
+    cam.target.z += d.z;
+  }
+  return cam;
+}
+
 Scene Composer::frame(int i) const {
   i = std::clamp(i, 0, frames_ - 1);
   double turns = frames_ > 1 ? double(i) / double(frames_) : 0.0;
@@ -279,16 +368,19 @@ Scene Composer::at_time(double t, double orbit_turns, int frame_label) const {
   const bool grid = layout_ == Layout::Grid;
   std::vector<Transform> local;
   std::vector<Mat4> world, skin;
-  for (const Cell& cell : cells_) {
+  for (size_t ci = 0; ci < cells_.size(); ++ci) {
+    const Cell& cell = cells_[ci];
     View v;
     v.x = cell.x;
     v.y = cell.y;
     v.width = cell.width;
     v.height = cell.height;
-    v.camera = cell.camera;
+    v.camera = camera_at(int(ci), t);
     v.light = light_for(cell.camera.yaw);
     if (options_.camera == CameraMode::Orbit) v.camera.yaw += float(kTwoPi * orbit_turns);
-    glm::vec3 c = cell.bounds.center(), sz = cell.bounds.size();
+    glm::vec3 c =
+        cell.path.empty() ? cell.bounds.center() : lerp_samples(follow_times_, cell.path, t);
+    const glm::vec3 sz = cell.bounds.size();
     v.ground.height = 0.0f;
     v.ground.center_xz = {c.x, c.z};
     v.ground.grid_spacing = nice_spacing(typical_height_);
@@ -357,6 +449,11 @@ Scene Composer::at_time(double t, double orbit_turns, int frame_label) const {
       if (ov.labels && !grid) {
         const Bounds b = swept_[size_t(ti)].translated(off);
         glm::vec3 top((b.min.x + b.max.x) * 0.5f, b.max.y, (b.min.z + b.max.z) * 0.5f);
+        if (!heads_.empty()) { // over the character's current place, at a steady height
+          const glm::vec3 h = lerp_samples(follow_times_, heads_[size_t(ti)], t) + off;
+          top.x = h.x;
+          top.z = h.z;
+        }
         float size = std::clamp(v.height / 32.0f, 13.0f, 24.0f);
         std::vector<std::string> lines;
         if (!tr.label.empty()) lines.push_back(tr.label);

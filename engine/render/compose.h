@@ -42,6 +42,12 @@ struct ComposeOptions {
   int frames = 0;                 ///< 0: the longest motion's duration at fps (at least 1)
   Layout layout = Layout::Auto;   ///< Auto: a row for up to 4 tracks, a grid beyond
   CameraMode camera = CameraMode::Front;
+  /// The camera follows its characters over the floor (any preset): framed on the largest
+  /// extent they take at one instant instead of their whole path, moved with their centre (the
+  /// bounds' centre sampled 4 times per second, linearly in between); row labels ride over
+  /// each character's current place. For clips that travel (a long walk fills a static frame
+  /// with floor). Off: one fixed camera per cell framing the whole motion.
+  bool follow = false;
   OverlayFlags overlays;
   bool frame_counter = true; ///< "frame i/N" in the bottom-right corner
 };
@@ -51,7 +57,10 @@ struct Cell {
   int x = 0, y = 0, width = 0, height = 0; ///< pixels, origin top-left
   std::vector<int> tracks;
   Bounds bounds;      ///< swept bounds of its tracks, placement included
-  OrbitCamera camera; ///< start camera (the orbit mode turns it)
+  OrbitCamera camera; ///< start camera (the orbit mode turns it; follow moves it)
+  /// ComposeOptions::follow: the centre of its tracks' bounds (placement included) at
+  /// follow_times, and the camera's place at time 0 is framed on path[0].
+  std::vector<glm::vec3> path;
 };
 
 /// Samples a motion at time t seconds (clamped to the clip), interpolating between frames
@@ -89,6 +98,9 @@ public:
   void update_track(int i, std::shared_ptr<const Motion> motion,
                     std::vector<FrameOverlay> overlays);
   const std::vector<Cell>& cells() const { return cells_; }
+  /// The camera of cell `c` at time t seconds (before the orbit turn): the cell's camera,
+  /// moved along its path when following.
+  OrbitCamera camera_at(int c, double t) const;
   /// Placement offset of track i (added to its world positions).
   glm::vec3 offset(int track) const { return offsets_[size_t(track)]; }
   /// Bounds of track i swept over its motion, in its own coordinates (before placement).
@@ -102,6 +114,8 @@ private:
   Layout layout_ = Layout::Row;
   int frames_ = 1;
   std::vector<Bounds> swept_;
+  std::vector<double> follow_times_;          ///< sample times of the follow paths
+  std::vector<std::vector<glm::vec3>> heads_; ///< follow: per track, top centre per sample
   std::vector<glm::vec3> offsets_;
   std::vector<Cell> cells_;
   std::vector<OverlayPainter> painters_;

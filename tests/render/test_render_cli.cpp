@@ -1,5 +1,6 @@
 // `tactile render` end to end (skipped when the tactile binary has not been built): refusals
-// with clear messages and no output, and a small PNG render of shared-data characters.
+// with clear messages and no output, a small PNG render of shared-data characters, and one of
+// the bundled walk with the following camera.
 #include "tests/support.h"
 
 #include <filesystem>
@@ -62,4 +63,22 @@ TEST_CASE("tactile render writes PNG frames of a shared-data retarget without a 
   std::sort(names.begin(), names.end());
   CHECK(names == std::vector<std::string>{"frame_00000.png", "frame_00001.png", "frame_00002.png"});
   CHECK(out.find("3 frames, 320x180") != std::string::npos);
+}
+
+TEST_CASE("tactile render --follow renders the bundled walk", "[render]") {
+  if (!have_binary()) TACTILE_SKIP("tactile binary not built: " + tactile_binary());
+  tactile::test::TempDir d;
+  std::string out;
+  int rc =
+      run_command("env -u DISPLAY " + tactile_binary() + " render --quiet --source " +
+                      quoted(tactile::test::source_path("assets/motions/walk.glb")) + " --target " +
+                      quoted(tactile::test::source_path("assets/characters/child.glb")) +
+                      " --follow --camera side --frames 2 --width 320 --height 180 "
+                      "--samples 0 --out " +
+                      quoted(d.file("frames") + "/"),
+                  &out);
+  INFO(out);
+  REQUIRE(rc == 0);
+  CHECK(fs::exists(d.file("frames") + "/frame_00001.png"));
+  CHECK(out.find("2 frames, 320x180") != std::string::npos);
 }

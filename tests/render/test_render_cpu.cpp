@@ -189,6 +189,60 @@ TEST_CASE("composer refuses bad tracks", "[render]") {
                     Catch::Contains("no mesh"));
 }
 
+namespace {
+// The box character travelling 4 m along +Z over 2 s (60 frames at 30 fps).
+std::shared_ptr<Motion> box_travel(const Character& c) {
+  auto m = std::make_shared<Motion>(Motion::rest_pose(c.skeleton, 61, 30));
+  const int root = c.skeleton.find("Root");
+  for (int f = 0; f < m->frames; ++f)
+    m->translation(f, root) += Vec3(0, 0, 4.0f * float(f) / 60.0f);
+  return m;
+}
+} // namespace
+
+TEST_CASE("follow: the camera travels with the characters, framed on one instant", "[render]") {
+  auto c = std::make_shared<Character>(test::make_box_character(2));
+  auto walk = box_travel(*c);
+  ComposeOptions o;
+  o.camera = CameraMode::Side; // the row runs along Z, the way the boxes travel
+  const std::vector<Track> tracks = {test::make_track(c, walk, "source"),
+                                     test::make_track(c, walk, "target")};
+  Composer fixed(tracks, o);
+  o.follow = true;
+  Composer follow(tracks, o);
+  REQUIRE(follow.layout() == Layout::Row);
+  REQUIRE(follow.frame_count() == 61);
+
+  // Fixed: one camera for the whole clip; the two tracks sit a whole path (4 m) apart.
+  CHECK(fixed.frame(0).views[0].camera.target == fixed.frame(60).views[0].camera.target);
+  const float apart_fixed = std::abs(fixed.offset(1).z - fixed.offset(0).z);
+  CHECK(apart_fixed > 4.0f);
+  // Following: the tracks are a box and a gap apart, the camera moves 4 m with them and is
+  // nearer than the fixed one, which frames the whole path.
+  const float apart = std::abs(follow.offset(1).z - follow.offset(0).z);
+  INFO("apart " << apart << " m following, " << apart_fixed << " m fixed");
+  CHECK(apart < 1.2f);
+  const OrbitCamera a = follow.frame(0).views[0].camera, b = follow.frame(60).views[0].camera;
+  CHECK(b.target.z - a.target.z == Approx(4.0f).margin(0.01f));
+  CHECK(b.target.x == Approx(a.target.x).margin(1e-5f));
+  CHECK(b.target.y == Approx(a.target.y).margin(1e-5f));
+  CHECK(follow.frame(30).views[0].camera.target.z - a.target.z == Approx(2.0f).margin(0.01f));
+  CHECK(a.distance < 0.6f * fixed.frame(0).views[0].camera.distance);
+  // Labels ride over the characters' current places.
+  for (int f : {0, 60}) {
+    const Scene s = follow.frame(f);
+    for (const Label& l : s.views[0].labels)
+      if (l.text == "source") {
+        const float z = follow.offset(0).z + 4.0f * float(f) / 60.0f; // the box is centred on 0
+        CHECK(l.world.z == Approx(z).margin(0.01f));
+      }
+  }
+  // A character standing still: the following camera stays put.
+  o.frames = 10;
+  Composer still({test::make_track(c)}, o);
+  CHECK(still.frame(0).views[0].camera.target == still.frame(9).views[0].camera.target);
+}
+
 TEST_CASE("orbit camera turns with the frames and keeps the figure framed", "[render]") {
   auto c = std::make_shared<Character>(test::make_box_character(2));
   ComposeOptions o;
