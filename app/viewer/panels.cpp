@@ -193,6 +193,9 @@ void overlay_section(ViewerState& s) {
     ImGui::SameLine();
   }
   if (ImGui::Button("Frame all")) s.frame_all();
+  ImGui::SameLine();
+  bool follow = s.prefs.follow;
+  if (ImGui::Checkbox("follow", &follow)) s.set_follow(follow);
   help(
       "F; presets 1 front, 2 back, 3 side, 7 top; drag to orbit, right-drag to pan, wheel to zoom");
 }

@@ -40,6 +40,7 @@ nlohmann::json prefs_to_json(const ViewerPrefs& p) {
           {"speed", p.speed},
           {"loop", p.loop},
           {"live", p.live},
+          {"follow", p.follow},
           {"window", {p.window_width, p.window_height}}};
 }
 
@@ -81,6 +82,7 @@ ViewerPrefs prefs_from_json(const nlohmann::json& j, std::vector<std::string>* w
   p.speed = std::clamp(p.speed, 0.05f, 8.0f);
   read(j, "loop", p.loop, warnings);
   read(j, "live", p.live, warnings);
+  read(j, "follow", p.follow, warnings);
   std::vector<int> win;
   read(j, "window", win, warnings);
   if (win.size() == 2 && win[0] >= 320 && win[1] >= 240 && win[0] <= 16384 && win[1] <= 16384) {

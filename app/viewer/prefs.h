@@ -21,6 +21,7 @@ struct ViewerPrefs {
   float speed = 1.0f;
   bool loop = true;
   bool live = false;
+  bool follow = false; ///< the camera follows the characters (ComposeOptions::follow)
   int window_width = 1280, window_height = 720;
 
   /// Moves `path` to the front of the recent list (adding it; the list keeps kMaxRecent).

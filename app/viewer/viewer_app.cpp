@@ -174,9 +174,28 @@ void ViewerState::overlays_changed() {
 
 void ViewerState::frame_all() {
   if (!composer || composer->cells().empty()) return;
-  camera.frame_below(composer->cells()[0].bounds, float(view_w), float(view_h),
+  camera.frame_below(composer->cells()[0].framed, float(view_w), float(view_h),
                      prefs.overlays.labels ? 70.0f : 10.0f);
   camera_framed = true;
+}
+
+void ViewerState::set_follow(bool on) {
+  prefs.follow = on;
+  if (!composer || composer->options().follow == on) return;
+  render::ComposeOptions co = composer->options();
+  co.follow = on;
+  composer = std::make_unique<render::Composer>(composer->tracks(), co); // mesh ids kept
+  frame_all();
+}
+
+render::OrbitCamera ViewerState::view_camera(double t) const {
+  render::OrbitCamera c = camera;
+  if (composer && !composer->cells().empty() && composer->options().follow) {
+    const glm::vec3 d = composer->camera_at(0, t).target - composer->camera_at(0, 0).target;
+    c.target.x += d.x;
+    c.target.z += d.z;
+  }
+  return c;
 }
 
 void ViewerState::export_result() {
@@ -238,6 +257,7 @@ void apply_scene(ViewerState& s, SceneState st) {
   co.layout = render::Layout::Row;
   co.overlays = s.prefs.overlays;
   co.frame_counter = false;
+  co.follow = s.prefs.follow;
   s.composer = std::make_unique<render::Composer>(std::move(tracks), co);
   s.composer->set_mesh_ids(s.mesh_ids);
   s.playback.set_clip(st.motion->frames, st.motion->fps);
@@ -347,7 +367,7 @@ void render_scene(ViewerState& s) {
     v.y = s.view_y;
     v.width = s.view_w;
     v.height = s.view_h;
-    v.camera = s.camera;
+    v.camera = s.view_camera(s.playback.time());
   }
   s.renderer->render(sc, s.fb_width, s.fb_height);
 }

@@ -82,6 +82,11 @@ struct ViewerState {
   void settings_changed();
   void overlays_changed();
   void frame_all();
+  /// The camera follows the characters (ComposeOptions::follow; remembered in the prefs):
+  /// rebuilds the composer with the shown tracks and frames them.
+  void set_follow(bool on);
+  /// The camera a frame at time t is drawn with: `camera`, moved along the followed path.
+  render::OrbitCamera view_camera(double t) const;
   void export_result();
   void note(Message::Kind kind, const std::string& text);
 };

@@ -214,6 +214,7 @@ Composer::Composer(std::vector<Track> tracks, ComposeOptions options)
   // The box a cell's camera frames: its swept bounds, or when following the largest extent
   // its tracks take at one instant, placed at time 0 (the path then moves the camera).
   auto framed_box = [&](Cell& cell) {
+    cell.framed = cell.bounds;
     if (!options_.follow) return cell.bounds;
     glm::vec3 extent(0);
     float lo = std::numeric_limits<float>::max(), hi = -lo;
@@ -230,6 +231,7 @@ Composer::Composer(std::vector<Track> tracks, ComposeOptions options)
     Bounds box;
     box.extend(glm::vec3(c0.x - 0.5f * extent.x, lo, c0.z - 0.5f * extent.z));
     box.extend(glm::vec3(c0.x + 0.5f * extent.x, hi, c0.z + 0.5f * extent.z));
+    cell.framed = box;
     return box;
   };
   // Label block heights (see at_time): a row puts them above the heads, a grid in the corner.

@@ -1,10 +1,12 @@
 // Viewer logic without a window: playback (time, frames, stepping, looping) and the stored
 // viewer settings (JSON round trip, tolerance of hand-edited or broken files); the status
-// line's list of file warnings.
+// line's list of file warnings; the follow toggle's camera.
 #include "app/viewer/playback.h"
 #include "app/viewer/prefs.h"
 #include "app/viewer/viewer_state.h"
 #include "engine/core/files.h"
+#include "engine/generator/body_params.h"
+#include "engine/generator/character.h"
 #include "tests/support.h"
 
 #include <cmath>
@@ -115,4 +117,49 @@ TEST_CASE("the viewer keeps each file warning once, whatever messages follow", "
   CHECK(s.warnings[1] == "slim: no foot contacts drawn on the target");
   CHECK(s.log.back().kind == Message::Info); // the status line's message, shown after them
   CHECK(s.errors.empty());
+}
+
+TEST_CASE("the viewer's follow toggle moves the drawn camera with the characters", "[viewer]") {
+  using namespace tactile;
+  gen::CharacterOptions small;
+  small.vertices = 1500;
+  auto c = std::make_shared<Character>(gen::make_character(gen::body_preset("average"), small));
+  auto walk = std::make_shared<Motion>(Motion::rest_pose(c->skeleton, 61, 30));
+  for (int f = 0; f < walk->frames; ++f) // 4 m along +Z over 2 s
+    walk->translation(f, 0) += Vec3(0, 0, 4.0f * float(f) / 60.0f);
+  render::Track t;
+  t.character = c;
+  t.motion = walk;
+  render::ComposeOptions co;
+  co.layout = render::Layout::Row;
+  viewer::ViewerState s;
+  s.view_w = 800;
+  s.view_h = 600;
+  s.composer = std::make_unique<render::Composer>(std::vector<render::Track>{t, t}, co);
+  s.frame_all();
+  CHECK(s.view_camera(2.0).target == s.view_camera(0.0).target); // the camera stays
+  const float fixed_distance = s.camera.distance;
+
+  s.set_follow(true);
+  CHECK(s.prefs.follow);
+  REQUIRE(s.composer->options().follow);
+  CHECK(s.composer->tracks().size() == 2);
+  const render::OrbitCamera a = s.view_camera(0.0), b = s.view_camera(2.0);
+  CHECK(b.target.z - a.target.z == Approx(4.0f).margin(0.01f));
+  CHECK(b.target.x == Approx(a.target.x).margin(1e-5f));
+  CHECK(a.distance < fixed_distance); // framed on one instant, not the whole path
+  // The user's orbit is kept while following.
+  s.camera.orbit(0.5f, 0.0f);
+  CHECK(s.view_camera(2.0).yaw == s.camera.yaw);
+
+  s.set_follow(false);
+  CHECK_FALSE(s.prefs.follow);
+  CHECK(s.view_camera(2.0).target == s.view_camera(0.0).target);
+
+  // Remembered in the prefs file.
+  tactile::test::TempDir d;
+  viewer::ViewerPrefs p;
+  p.follow = true;
+  viewer::save_prefs(d.file("v.json"), p);
+  CHECK(viewer::load_prefs(d.file("v.json")).follow);
 }
