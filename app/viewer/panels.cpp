@@ -193,11 +193,12 @@ void overlay_section(ViewerState& s) {
     ImGui::SameLine();
   }
   if (ImGui::Button("Frame all")) s.frame_all();
-  ImGui::SameLine();
-  bool follow = s.prefs.follow;
-  if (ImGui::Checkbox("follow", &follow)) s.set_follow(follow);
   help(
       "F; presets 1 front, 2 back, 3 side, 7 top; drag to orbit, right-drag to pan, wheel to zoom");
+  bool follow = s.prefs.follow; // its own line: the preset row fills the panel
+  if (ImGui::Checkbox("follow the characters", &follow)) s.set_follow(follow);
+  help("the camera moves with the characters, framed on one instant instead of their whole "
+       "path (clips that travel)");
 }
 
 void output_section(ViewerState& s) {
