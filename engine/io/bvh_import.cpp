@@ -2,6 +2,7 @@
 
 #include "engine/core/error.h"
 #include "engine/core/files.h"
+#include "engine/core/quantile.h"
 #include "engine/io/bvh_parse.h"
 
 #include <algorithm>
@@ -112,10 +113,7 @@ double lowest_y(const bvh::File& f, const Rig& rig) {
       if (f.joints[j].parent >= 0 || rig.size() == 1) lo = std::min(lo, p[j].y());
     low.push_back(lo);
   }
-  if (low.empty()) return 0;
-  const size_t k = low.size() / 20;
-  std::nth_element(low.begin(), low.begin() + std::ptrdiff_t(k), low.end());
-  return low[k];
+  return low_quantile(low, 0.05);
 }
 
 /// Picks the position-channel convention of every joint (see bvh_import.h). Returns the warning

@@ -423,7 +423,6 @@ struct Renderer::Impl {
     screen_verts.clear();
   }
 
-  // Label text (with backdrop) at framebuffer pixel (x, y) = top-left of the text.
   // A view's labels; the anchored ones (over the characters) kept from covering each other
   // (label_layout.h: the labels sharing an anchor are one group).
   void draw_labels(const View& v, const glm::mat4& vp) {
@@ -461,6 +460,7 @@ struct Renderer::Impl {
     }
   }
 
+  // Label text (with backdrop) at framebuffer pixel (x, y) = top-left of the text.
   void push_text(const Label& l, float x, float y) {
     float w = font.text_width(l.text, l.size_px);
     if (l.align == Align::Center)

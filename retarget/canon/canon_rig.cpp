@@ -2,6 +2,7 @@
 
 #include "engine/core/error.h"
 #include "engine/core/kinematics.h"
+#include "engine/core/quantile.h"
 
 #include <algorithm>
 #include <cmath>
@@ -77,14 +78,6 @@ constexpr float kPlantMaxShift = 0.2f;
 /// scale (the foot-contact detector's defaults, foot_contacts.h).
 constexpr float kPlantStillSpeed = 0.3f;
 constexpr float kPlantNearHeight = 0.03f;
-
-/// The value below which a share q of `v` lies (nearest rank; v is copied).
-float low_quantile(std::vector<float> v, float q) {
-  if (v.empty()) return 0;
-  const size_t k = std::min(v.size() - 1, size_t(q * float(v.size())));
-  std::nth_element(v.begin(), v.begin() + std::ptrdiff_t(k), v.end());
-  return v[k];
-}
 
 } // namespace
 
