@@ -3,6 +3,9 @@
 #include "engine/core/error.h"
 #include "engine/core/kinematics.h"
 
+#include <algorithm>
+#include <cmath>
+
 namespace tactile {
 
 const char* foot_joint_name(int j) {
@@ -39,6 +42,12 @@ FootRig foot_rig(const CanonRig& rig) {
   return f;
 }
 
+int fill_window_frames(const FootContactSettings& settings, float fps) {
+  if (settings.reference_fps <= 0 || settings.window <= 1) return settings.window;
+  const int half = int(std::lround((settings.window / 2) * double(fps) / settings.reference_fps));
+  return 2 * std::max(half, 0) + 1;
+}
+
 void window_fill(std::vector<uint8_t>& flags, int window) {
   if (window <= 1 || flags.empty()) return;
   const int n = int(flags.size()), half = window / 2;
@@ -63,6 +72,7 @@ FootContacts detect_foot_contacts(std::span<const std::array<Vec3, kFootJoints>>
   const float max_height = settings.toe_height * scale;
   const float max_step = settings.displacement * scale *
                          (settings.reference_fps > 0 ? settings.reference_fps / fps : 1.0f);
+  const int window = fill_window_frames(settings, fps);
   const int n = int(positions.size());
   FootContacts out;
   out.flags.assign(n, {0, 0, 0, 0});
@@ -79,7 +89,7 @@ FootContacts detect_foot_contacts(std::span<const std::array<Vec3, kFootJoints>>
       if (toe) c = c && positions[f][j].y() - rig.ground - rig.rest_height[j] <= max_height;
       raw[f] = c ? 1 : 0;
     }
-    window_fill(raw, settings.window);
+    window_fill(raw, window);
     for (int f = 0; f < n; ++f)
       out.flags[f][j] = raw[f];
   }

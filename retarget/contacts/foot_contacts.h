@@ -18,7 +18,10 @@
 // clip's own rate.
 // Then a 5-frame sliding window fills false negatives: frame f is set when more than half of
 // the frames of the window centred on f (clipped at the ends) are in contact in the raw flags;
-// the fill only adds contacts (the paper: "fills in contacts"), it never removes one.
+// the fill only adds contacts (the paper: "fills in contacts"), it never removes one. The
+// window is 5 frames at reference_fps, i.e. 1/6 s: at the clip's rate it spans the same time
+// (9 frames at 60 fps, 17 at 120; fill_window_frames), so a 120 fps capture's one-sample
+// jitter is not the only gap it fills.
 #pragma once
 
 #include "engine/core/model.h"
@@ -42,8 +45,8 @@ struct FootContactSettings {
   float toe_height = 0.03f;      ///< toe contact height limit
   float displacement = 0.01f;    ///< per-frame displacement limit (at reference_fps)
   float reference_fps = 30.0f;   ///< frame rate of the displacement limit; 0 = the clip's own
-  int window = 5;                ///< sliding-window length for the fill (odd, >= 1; 1 = off)
-  void validate() const;         ///< throws tactile::Error on bad values
+  int window = 5;        ///< fill window length in frames at reference_fps (odd, >= 1; 1 = off)
+  void validate() const; ///< throws tactile::Error on bad values
 };
 
 /// Per frame, per FootJoint: in contact (after the window fill).
@@ -73,6 +76,10 @@ FootContacts detect_foot_contacts(std::span<const std::array<Vec3, kFootJoints>>
 /// motion does not fit the skeleton.
 FootContacts detect_foot_contacts(const Skeleton& s, const CanonRig& rig, const Motion& m,
                                   const FootContactSettings& settings = {});
+
+/// The fill window in frames at `fps`: `window` at reference_fps scaled to the same time (its
+/// half-width rounded), odd; `window` itself when reference_fps is 0 or the fill is off.
+int fill_window_frames(const FootContactSettings& settings, float fps);
 
 /// The sliding-window majority fill on one joint's flags (see the file comment), in place.
 void window_fill(std::vector<uint8_t>& flags, int window);

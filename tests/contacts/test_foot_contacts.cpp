@@ -51,6 +51,15 @@ Walk synthetic_walk(int frames, const FootRig& rig, int sub = 1) {
   return w;
 }
 
+// (frame, joint) flags that disagree with the walk's ground truth.
+int mismatches(const FootContacts& fc, const Walk& w) {
+  int wrong = 0;
+  for (int f = 0; f < fc.frames(); ++f)
+    for (int j = 0; j < kFootJoints; ++j)
+      wrong += fc.flags[f][j] != w.planted[f][j];
+  return wrong;
+}
+
 FootRig walk_rig(float height = 1.8f) {
   FootRig r;
   r.height = height;
@@ -129,11 +138,7 @@ TEST_CASE("foot contacts: the displacement limit is a speed, whatever the frame 
   // The same walk sampled at 120 fps: the plant frames are the same instants.
   Walk w = synthetic_walk(60, rig, 4);
   FootContacts fc = detect_foot_contacts(w.pos, 120.0f, rig);
-  int wrong = 0;
-  for (int f = 0; f < fc.frames(); ++f)
-    for (int j = 0; j < kFootJoints; ++j)
-      wrong += fc.flags[f][j] != w.planted[f][j];
-  CHECK(wrong == 0);
+  CHECK(mismatches(fc, w) == 0);
   // With the literal per-frame limit at the clip's rate, a 0.75 cm/frame swing is a "contact".
   FootContactSettings literal;
   literal.reference_fps = 0;
@@ -203,4 +208,45 @@ TEST_CASE("foot contacts: bad input", "[contacts]") {
   CHECK(
       detect_foot_contacts(std::span<const std::array<Vec3, kFootJoints>>(), 30.0f, rig).frames() ==
       0);
+}
+
+TEST_CASE("foot contacts: the fill window spans the same time at any frame rate", "[contacts]") {
+  FootContactSettings s;
+  CHECK(fill_window_frames(s, 30.0f) == 5);
+  CHECK(fill_window_frames(s, 24.0f) == 5);
+  CHECK(fill_window_frames(s, 60.0f) == 9);
+  CHECK(fill_window_frames(s, 120.0f) == 17);
+  CHECK(fill_window_frames(s, 10.0f) == 3);
+  FootContactSettings literal = s;
+  literal.reference_fps = 0;
+  CHECK(fill_window_frames(literal, 120.0f) == 5);
+  FootContactSettings off = s;
+  off.window = 1;
+  CHECK(fill_window_frames(off, 120.0f) == 1);
+
+  // A 1/15 s slip inside a plant at 120 fps (8 samples at 48 cm/s, out and back) is filled as
+  // the same slip is at 30 fps (2 frames in a 5-frame window); a 5-sample window at 120 fps
+  // (what the fill was before) leaves it a gap.
+  FootRig rig = walk_rig();
+  Walk w = synthetic_walk(60, rig, 4);
+  for (int k = 0; k < 8; ++k) {
+    const float out = 0.004f * float(k < 4 ? k + 1 : 7 - k);
+    for (int j = 0; j < 2; ++j)
+      w.pos[20 + k][j].z() += out;
+  }
+  FootContacts fc = detect_foot_contacts(w.pos, 120.0f, rig);
+  FootContactSettings short_window; // 5 samples at 120 fps, the same speed limit
+  short_window.reference_fps = 120.0f;
+  short_window.displacement = 0.01f * 30.0f / 120.0f;
+  FootContacts old = detect_foot_contacts(w.pos, 120.0f, rig, short_window);
+  int filled = 0, gaps = 0;
+  for (int f = 20; f < 28; ++f) {
+    filled += fc.contact(f, FootJoint::LeftHeel);
+    gaps += !old.contact(f, FootJoint::LeftHeel);
+  }
+  CHECK(filled == 8);
+  CHECK(gaps >= 4);
+  // The walk's own plants and swings are unchanged by the wider window.
+  Walk clean = synthetic_walk(60, rig, 4);
+  CHECK(mismatches(detect_foot_contacts(clean.pos, 120.0f, rig), clean) == 0);
 }
