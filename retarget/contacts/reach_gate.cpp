@@ -59,6 +59,7 @@ ReachGateResult reachable_target_pairs(const ContactAnalysis& a, const std::vect
     throw Error("reach gate: " + std::to_string(source.poses->size()) + " source poses for " +
                 std::to_string(n) + " contact frames, or a source without height");
   const float h = target_rig.height;
+  const float slide_share = std::min(s.slide_gap_share, s.max_gap_share);
   const bool gate = s.max_gap_share > 0;
   ReachGateResult r;
   r.pairs.resize(n);
@@ -115,7 +116,7 @@ ReachGateResult reachable_target_pairs(const ContactAnalysis& a, const std::vect
       auto& g = episode_gaps[e];
       if (g.empty()) continue;
       std::nth_element(g.begin(), g.begin() + g.size() / 2, g.end());
-      slide_episode[e] = g[g.size() / 2] > s.max_gap_share;
+      slide_episode[e] = g[g.size() / 2] > slide_share;
     }
 
   // Pass 2: slide the out-of-reach episodes, gate every contact, gather the pairs.
@@ -208,7 +209,7 @@ std::vector<std::string> describe_reach_gate(const ReachGateResult& r,
   if (r.slid > 0) {
     const bool one = r.slid_names.size() == 1;
     std::snprintf(buf, sizeof buf,
-                  " in %d of %d contact frames: out of reach for its proportions, so the hand "
+                  " in %d of %d contact frames: too far for its proportions, so the hand "
                   "keeps to the nearest point of the same part instead (gaps now at most %.0f %%)",
                   r.slid_frames, r.contact_frames, 100.0 * r.max_slid_to);
     out.push_back(target_path + ": " + (one ? "contact " : "contacts ") + list(r.slid_names) +

@@ -9,16 +9,17 @@
 // side is given: what the target's proportions add.
 //
 // An episode is a run of consecutive frames with the same hand-part contact. When the median gap
-// of an episode is over the limit, the contact slides to where the target's hand is: each pair
-// keeps its target hand vertex and takes, as its other vertex, the vertex of the same target part
-// nearest to that hand vertex in the copy pose of the frame where the hand vertex first appears
-// in the episode (so the point stays put through the episode, as the source's does). The hand
-// then rests on the same part (the thigh beside it rather than the knee far below it). A slid
-// contact still over the limit (the part is out of reach itself), or a frame over the limit in
-// an episode in reach, is not enforced. The contact metric (metrics.h) counts every pair of
-// `measured`: the slid pairs for slid contacts, the correspondence's for the others. The copy
-// pose carries the source's rotations only, as retargeting does: without the source side, a
-// contact the source makes by translating a limb joint is judged without that translation.
+// of an episode is over the slide limit (10 %), the contact slides to where the target's hand
+// is: each pair keeps its target hand vertex and takes, as its other vertex, the vertex of the
+// same target part nearest to that hand vertex in the copy pose of the frame where the hand
+// vertex first appears in the episode (so the point stays put through the episode, as the
+// source's does). The hand then rests on the same part (the thigh beside it rather than the knee
+// far below it). A slid contact still over the reach limit (15 %: the part is out of reach
+// itself), or a frame over it in an episode that was not slid, is not enforced. The contact
+// metric (metrics.h) counts every pair of `measured`: the slid pairs for slid contacts, the
+// correspondence's for the others. The copy pose carries the source's rotations only, as
+// retargeting does: without the source side, a contact the source makes by translating a limb
+// joint is judged without that translation.
 #pragma once
 
 #include "retarget/canon/canon_rig.h"
@@ -35,6 +36,13 @@ struct ReachGateSettings {
   /// target height, that the energy still pulls closed (0.15: 27 cm on a 1.8 m character;
   /// the generated body-shape cases stay below 0.08; 0 or less: every contact is enforced).
   float max_gap_share = 0.15f;
+  /// Episodes whose median gap is over this share slide to the nearest point of the part (when
+  /// `slide`; the smaller of this and max_gap_share). 0.10: a contact 11-15 % apart is in reach,
+  /// but pulling the hand there across a bulkier body sinks it in (the Monk's fists on its thighs
+  /// onto the generated bulky: penetration 0.020 for copy, 0.672 for network+eso pulling them
+  /// closed, 0.104 slid; the generated eval cases stay below 0.05, CesiumMan walk -> Barbarian
+  /// at 0.097).
+  float slide_gap_share = 0.10f;
   /// Out-of-reach episodes slide to the nearest point of the same part (the file comment);
   /// false: they keep the correspondence's pairs and are not enforced.
   bool slide = true;

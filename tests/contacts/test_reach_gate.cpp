@@ -237,4 +237,35 @@ TEST_CASE("a contact out of reach slides to the nearest point of the same part a
   CHECK(own.dropped == 0);
   CHECK(own.pairs[0] == std::vector<TargetPair>{TargetPair{hand, knee}});
   CHECK(own.gap_share[0][0] == Approx(0.0f).margin(1e-6));
+
+  // A contact 11-14 % of the height apart at the default limits: within reach (enforced), but
+  // past the slide limit (10 %), so it slides to the thigh beside the hand instead of pulling
+  // the hand 20-25 cm across a bulkier body; with the slide limit at the reach limit (the rule
+  // before) it is enforced as transferred.
+  uint32_t mid = 0;
+  float md = 1e30f;
+  for (uint32_t v = 0; v < w.size(); ++v) {
+    const float g = (pos[0][v] - pos[0][hand]).norm() / rig.height;
+    if (w[v][thigh] >= 0.9f && std::abs(g - 0.125f) < md) md = std::abs(g - 0.125f), mid = v;
+  }
+  const float mid_gap = (pos[0][mid] - pos[0][hand]).norm() / rig.height;
+  REQUIRE(mid_gap > 0.11f);
+  REQUIRE(mid_gap < 0.14f);
+  ContactAnalysis b = a;
+  for (auto& frame : b.self)
+    for (SelfContact& c : frame)
+      c.pairs = {{hand, mid, 0.0f}};
+  const ReachGateSettings defaults;
+  REQUIRE(defaults.slide_gap_share < mid_gap);
+  REQUIRE(mid_gap < defaults.max_gap_share);
+  const ReachGateResult slid = reachable_target_pairs(b, identity, rig, poses);
+  CHECK(slid.slid == 5);
+  CHECK(slid.dropped == 0);
+  CHECK(slid.pairs[0] == std::vector<TargetPair>{TargetPair{hand, near0}});
+  ReachGateSettings late = defaults;
+  late.slide_gap_share = late.max_gap_share;
+  const ReachGateResult kept = reachable_target_pairs(b, identity, rig, poses, late);
+  CHECK(kept.slid == 0);
+  CHECK(kept.dropped == 0);
+  CHECK(kept.pairs[0] == std::vector<TargetPair>{TargetPair{hand, mid}});
 }
