@@ -336,7 +336,7 @@ void Session::do_live(const Job& job) {
         motion_from_canon(t.original->skeleton, rig, {pose}, t.rt->source_motion().fps, "live"));
     std::vector<int> flagged;
     if (t.original->has_mesh()) {
-      if (!t.detector) t.detector = overlay_detector(t.original->mesh);
+      if (!t.detector) t.detector = overlay_detector(t.original->mesh, t.rt->target_rig());
       std::vector<Vec3> pos;
       canon_skin(rig, canon_fk(rig, pose), pos);
       for (const auto& tp : penetrating_pairs(*t.detector, pos)) {

@@ -1,5 +1,7 @@
 #include "retarget/pipeline/retargeter.h"
 
+#include "retarget/metrics/penetration_pairs.h"
+
 #include "engine/core/error.h"
 #include "engine/geometry/geodesic.h"
 #include "engine/humanoid/humanoid.h"
@@ -7,6 +9,7 @@
 #include "retarget/canon/scale_animation.h"
 #include "retarget/contacts/correspondence.h"
 #include "retarget/contacts/reach_gate.h"
+#include "retarget/metrics/penetration_pairs.h"
 #include "retarget/pipeline/method_runner.h"
 
 #include <chrono>
@@ -73,15 +76,17 @@ Retargeter::Retargeter(const Character& source, const Motion& motion, const Char
                          "`tactile make-character --skeleton` to build a body for it)");
   }
   if (I.target_pairs.size() != size_t(clip.frames)) I.target_pairs.assign(clip.frames, {});
-  if (target.has_mesh()) I.detector = overlay_detector(target.mesh);
+  if (target.has_mesh()) I.detector = overlay_detector(target.mesh, I.target_rig);
   I.runner = std::make_unique<MethodRunner>(source, target, I.source_rig, I.target_rig);
   report_progress(progress, 1.0, "ready");
 }
 
 Retargeter::~Retargeter() = default;
 
-std::unique_ptr<CollisionDetector> overlay_detector(const Mesh& mesh) {
-  auto d = std::make_unique<CollisionDetector>(mesh);
+std::unique_ptr<CollisionDetector> overlay_detector(const Mesh& mesh, const CanonRig& rig) {
+  PenetrationEnergy::PairRule rule = motion_penetration_rule(rig, mesh.positions, mesh.triangles);
+  auto d = std::make_unique<CollisionDetector>(mesh.positions, mesh.triangles,
+                                               std::move(rule.triangle_groups), rule.filter);
   d->update(mesh.positions);
   d->set_excluded_pairs(d->intersecting());
   return d;

@@ -115,9 +115,11 @@ private:
   std::unique_ptr<Impl> impl_;
 };
 
-/// A detector for the red overlay of `mesh`: every pair tested except the pairs that already
-/// intersect in the bind pose (overlapping pieces the character is built with, e.g. KayKit).
-std::unique_ptr<CollisionDetector> overlay_detector(const Mesh& mesh);
+/// A detector for the red overlay of `mesh` (the bind pose of `rig`'s character): the pairs the
+/// penetration metric and E_int test (penetration_pairs.h: not parent and child bones, nor bones
+/// two apart on separate pieces, nor pairs already intersecting in the bind pose), so the red is
+/// what the figure counts, not the creases of every bent knee and elbow.
+std::unique_ptr<CollisionDetector> overlay_detector(const Mesh& mesh, const CanonRig& rig);
 
 /// Triangle pairs of `mesh` posed at `positions` that intersect (shared-vertex pairs skipped).
 std::vector<TrianglePair> penetrating_pairs(CollisionDetector& detector,

@@ -4,8 +4,10 @@
 #include "engine/core/kinematics.h"
 #include "engine/generator/body_params.h"
 #include "engine/generator/character.h"
+#include "engine/geometry/collision.h"
 #include "engine/humanoid/humanoid.h"
 #include "engine/io/io.h"
+#include "retarget/contacts/vertex_groups.h"
 #include "retarget/pipeline/retargeter.h"
 #include "retarget/torch/frame_inputs.h"
 #include "tests/support.h"
@@ -15,6 +17,7 @@
 #include <array>
 #include <cmath>
 #include <map>
+#include <set>
 
 using namespace tactile;
 
@@ -314,4 +317,36 @@ TEST_CASE("the root weight holds the root on the copy's path", "[pipeline]") {
                                                                 << " m");
   CHECK(held < 0.005f);
   CHECK(paper > 2 * held);
+}
+
+TEST_CASE("the red overlay shows the pairs the penetration figure counts, not elbow creases",
+          "[pipeline]") {
+  const Character& c = generated("average");
+  const CanonRig rig = build_canon_rig(c, map_humanoid(c.skeleton));
+  // The left elbow folded 155 degrees: the forearm's and the upper arm's triangles cross at the
+  // crease (parent and child bones: never tested by E_int and the metric).
+  CanonPose p;
+  p.hips = rig.rest_pos[ci(Canon::Hips)];
+  p.local[ci(Canon::LeftForeArm)] = Quat(Eigen::AngleAxisf(2.7f, Vec3::UnitY()));
+  std::vector<Vec3> pos;
+  canon_skin(rig, canon_fk(rig, p), pos);
+  const std::vector<int> owner = dominant_triangle_owners(rig, c.mesh.triangles);
+  auto crease = [&](const std::vector<TrianglePair>& pairs) {
+    int n = 0;
+    for (const auto& [a, b] : pairs) {
+      const std::set<int> o = {owner[a], owner[b]};
+      n += o == std::set<int>{ci(Canon::LeftArm), ci(Canon::LeftForeArm)};
+    }
+    return n;
+  };
+  CollisionDetector every(c.mesh); // every pair but the bind pose's (the overlay before)
+  every.update(c.mesh.positions);
+  every.set_excluded_pairs(every.intersecting());
+  const std::vector<TrianglePair> all = penetrating_pairs(every, pos);
+  auto overlay = overlay_detector(c.mesh, rig);
+  const std::vector<TrianglePair> shown = penetrating_pairs(*overlay, pos);
+  INFO("every pair: " << all.size() << " (crease " << crease(all) << "), shown " << shown.size());
+  REQUIRE(crease(all) > 0);
+  CHECK(crease(shown) == 0);
+  CHECK(shown.size() < all.size());
 }
