@@ -75,6 +75,14 @@ std::string readme() {
   for (size_t i = 0; i < bundle_reference_motions().size(); ++i)
     s += std::string(i == 0 ? " " : ", ") + bundle_reference_motions()[i];
   s += ".\n";
+  s += "\n## eval/\n\n";
+  s += "Case lists for `tactile eval` (written by hand, not by this command; paths relative to "
+       "the file): `generated.json` (the 6 contact motions of `average` onto slim, bulky and "
+       "child, with `references/` as ground truth), `shared.json` (6 cases over the shared "
+       "characters, source clips training never read) and `crossed.json` (89 cases: every "
+       "held-out shared clip onto every other shared character and the generated targets). The "
+       "last two read `../shared/data` beside the checkout. Tables: main README, \"Methods, "
+       "weights and results\".\n";
   return s;
 }
 
