@@ -74,7 +74,8 @@ nlohmann::json contacts_to_json(const ContactAnalysis& a, const std::string& sou
       {"foot_displacement",
        a.settings.feet.displacement * a.height / a.settings.feet.reference_height},
       {"foot_reference_fps", a.settings.feet.reference_fps},
-      {"foot_window", a.settings.feet.window}};
+      {"foot_window", a.settings.feet.window},
+      {"foot_window_frames", fill_window_frames(a.settings.feet, a.fps)}};
   j["frames_with_contacts"] = a.frames_with_contacts();
   json parts = json::object();
   for (const auto& [name, n] : a.part_frames())

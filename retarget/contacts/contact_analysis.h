@@ -4,7 +4,9 @@
 //
 // JSON layout (keys are stable; distances in the source file's units):
 //   { "source": path, "clip": name, "fps": f, "frames": n, "height": h,
-//     "settings": { "touch_distance": .., "proximity_distance": .., ... (scaled, file units) },
+//     "settings": { "touch_distance": .., "proximity_distance": .., ... (scaled, file units;
+//                   "foot_window" in frames at "foot_reference_fps", "foot_window_frames" at
+//                   the clip's rate) },
 //     "frames_with_contacts": k, "parts": { "LeftHand-Hips": frames, ... },
 //     "target": path | null, "target_vertices": n | null,
 //     "per_frame": [ { "frame": f,

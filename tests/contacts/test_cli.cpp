@@ -2,6 +2,7 @@
 // has not been built).
 #include "engine/core/files.h"
 #include "engine/io/io.h"
+#include "retarget/contacts/foot_contacts.h"
 #include "tests/contacts/bodies.h"
 #include "tests/support.h"
 
@@ -66,6 +67,10 @@ TEST_CASE("tactile contacts: frames, parts and transferred pairs in the JSON", "
   const auto j = nlohmann::json::parse(read_file_text(out));
   CHECK(j["frames"] == 30);
   CHECK(j["frames_with_contacts"] == 10);
+  // The foot fill window: 5 frames at 30 fps, and what that is at the clip's own rate.
+  CHECK(j["settings"]["foot_window"] == 5);
+  CHECK(j["settings"]["foot_window_frames"] ==
+        fill_window_frames(FootContactSettings{}, j["fps"].get<float>()));
   for (int f = 0; f < 30; ++f) {
     INFO("frame " << f);
     const auto& cs = j["per_frame"][f]["contacts"];
