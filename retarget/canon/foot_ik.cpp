@@ -84,7 +84,8 @@ void two_bone_ik(const CanonRig& rig, CanonPose& pose, int side, const Vec3& goa
 }
 
 void fix_feet(const CanonRig& target, const std::vector<std::array<bool, 2>>& planted,
-              std::vector<CanonPose>& poses, int blend) {
+              std::vector<CanonPose>& poses, int blend,
+              const std::vector<std::array<float, 2>>* planted_height) {
   const int n = int(poses.size());
   if (n == 0) return;
   std::vector<CanonWorld> w(n);
@@ -107,6 +108,15 @@ void fix_feet(const CanonRig& target, const std::vector<std::array<bool, 2>>& pl
       for (int g = f; g < e; ++g)
         mean += w[g].pos[foot];
       mean /= float(e - f);
+      if (planted_height && int(planted_height->size()) >= e) {
+        float y = 0;
+        for (int g = f; g < e; ++g)
+          y += (*planted_height)[size_t(g)][size_t(s)];
+        y /= float(e - f);
+        // Only a copy that floats or sinks by more than the contact detector's toe tolerance
+        // (3 cm at 1.8 m, foot_contacts.h) is brought to the source's height.
+        if (std::abs(mean.y() - y) > 0.03f * target.height / 1.8f) mean.y() = y;
+      }
       for (int g = f; g < e; ++g) {
         offset[g] = mean - w[g].pos[foot];
         weight[g] = 1.0f;
@@ -133,9 +143,28 @@ void fix_feet(const CanonRig& target, const std::vector<std::array<bool, 2>>& pl
   }
 }
 
+std::vector<std::array<float, 2>> planted_heights(const CanonRig& source,
+                                                  const std::vector<CanonPose>& source_poses,
+                                                  const CanonRig& target) {
+  const float scale = source.leg_length > 0 && target.leg_length > 0
+                          ? target.leg_length / source.leg_length
+                          : (source.height > 0 ? target.height / source.height : 1.0f);
+  std::vector<std::array<float, 2>> out(source_poses.size());
+  for (size_t f = 0; f < source_poses.size(); ++f) {
+    const CanonWorld w = canon_fk(source, source_poses[f]);
+    for (int s = 0; s < 2; ++s) {
+      const float over = w.pos[ci(kFoot[s])].y() - source.ground - source.heel_height[s];
+      out[f][size_t(s)] = target.ground + target.heel_height[s] + over * scale;
+    }
+  }
+  return out;
+}
+
 void san_foot_fix(const CanonRig& source, const std::vector<CanonPose>& source_poses,
                   const CanonRig& target, std::vector<CanonPose>& poses, float fps) {
-  fix_feet(target, san_foot_contacts(source, source_poses, fps), poses, san_blend_frames(fps));
+  const auto heights = planted_heights(source, source_poses, target);
+  fix_feet(target, san_foot_contacts(source, source_poses, fps), poses, san_blend_frames(fps),
+           &heights);
 }
 
 } // namespace tactile

@@ -77,3 +77,29 @@ TEST_CASE("copy-ik's foot fix: the same plant and feet at 30 and 120 fps", "[can
     CHECK(gap.back() < 0.03f);
   }
 }
+
+TEST_CASE("copy-ik's foot fix brings a sunken copy's planted feet to the source's height",
+          "[canon]") {
+  const Asset bulky = load_asset(source_path("assets/characters/bulky.glb"));
+  const CanonRig trig = build_canon_rig(bulky.character, map_humanoid(bulky.character.skeleton));
+  const float rest_heel = trig.ground + trig.heel_height[0];
+  // A standing copy `lift` off its floor for 20 frames (negative: sunk into it; a straight leg
+  // cannot reach down), both feet planted; the source stands on its floor (its heels at their
+  // rest height). The copies of a crouch on other proportions float or sink so (KayKit PickUp).
+  auto fixed_heel = [&](float lift, bool with_heights) {
+    CanonPose p;
+    p.hips = trig.rest_pos[ci(Canon::Hips)] + Vec3(0, lift, 0);
+    std::vector<CanonPose> poses(20, p);
+    const std::vector<std::array<bool, 2>> planted(20, {true, true});
+    const std::vector<std::array<float, 2>> heights(20,
+                                                    {rest_heel, trig.ground + trig.heel_height[1]});
+    fix_feet(trig, planted, poses, 5, with_heights ? &heights : nullptr);
+    return canon_fk(trig, poses[10]).pos[ci(Canon::LeftFoot)].y();
+  };
+  const float h = trig.height;
+  // 4 % of the height down (7 cm at 1.8 m): back on the floor; without the heights it stays.
+  CHECK(std::abs(fixed_heel(-0.04f * h, true) - rest_heel) < 0.002f * h);
+  CHECK(fixed_heel(-0.04f * h, false) - rest_heel == Approx(-0.04f * h).margin(0.002f * h));
+  // Within the contact tolerance (1 % of the height): the copy's own height is kept.
+  CHECK(fixed_heel(-0.01f * h, true) - rest_heel == Approx(-0.01f * h).margin(0.002f * h));
+}
