@@ -61,8 +61,8 @@ struct Cell {
   /// ComposeOptions::follow: the centre of its tracks' bounds (placement included) at
   /// follow_times, and the camera's place at time 0 is framed on path[0].
   std::vector<glm::vec3> path;
-  Bounds
-      framed; ///< the box its camera frames: `bounds`, or following, one instant's extent at time 0
+  /// The box its camera frames: `bounds`, or following, one instant's extent at time 0.
+  Bounds framed;
 };
 
 /// Samples a motion at time t seconds (clamped to the clip), interpolating between frames

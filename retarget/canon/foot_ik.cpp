@@ -14,22 +14,30 @@ constexpr float kReferenceFps = 30;        // the rate of the thresholds below
 constexpr float kPlantedPerFrame = 0.003f; // x h per frame at kReferenceFps
 constexpr int kBlendFrames = 5;            // at kReferenceFps
 
+// A planted run's copied height is replaced by the source's only beyond this share of the
+// target's height per 1.8 m: the foot-contact detector's toe tolerance (3 cm at 1.8 m,
+// FootContactSettings::toe_height in retarget/contacts/foot_contacts.h).
+constexpr float kHeightTolerance = 0.03f / 1.8f;
+
 float rate_or_reference(float fps) {
   return fps > 0 && std::isfinite(fps) ? fps : kReferenceFps;
 }
 
-} // namespace
-
-std::vector<std::array<bool, 2>> san_foot_contacts(const CanonRig& source,
-                                                   const std::vector<CanonPose>& poses, float fps) {
-  const float h = source.nkn_height > 0 ? source.nkn_height : source.height;
-  const float limit = kPlantedPerFrame * (kReferenceFps / rate_or_reference(fps));
-  std::vector<std::array<bool, 2>> out(poses.size(), {false, false});
+std::vector<CanonWorld> world_of(const CanonRig& rig, const std::vector<CanonPose>& poses) {
   std::vector<CanonWorld> w(poses.size());
   for (size_t f = 0; f < poses.size(); ++f)
-    w[f] = canon_fk(source, poses[f]);
-  for (size_t f = 0; f < poses.size(); ++f) {
-    size_t g = f > 0 ? f - 1 : (poses.size() > 1 ? 1 : 0);
+    w[f] = canon_fk(rig, poses[f]);
+  return w;
+}
+
+// san_foot_contacts on the source's canonical world poses.
+std::vector<std::array<bool, 2>> planted_in(const CanonRig& source,
+                                            const std::vector<CanonWorld>& w, float fps) {
+  const float h = source.nkn_height > 0 ? source.nkn_height : source.height;
+  const float limit = kPlantedPerFrame * (kReferenceFps / rate_or_reference(fps));
+  std::vector<std::array<bool, 2>> out(w.size(), {false, false});
+  for (size_t f = 0; f < w.size(); ++f) {
+    size_t g = f > 0 ? f - 1 : (w.size() > 1 ? 1 : 0);
     for (int s = 0; s < 2; ++s) {
       float df = (w[f].pos[ci(kFoot[s])] - w[g].pos[ci(kFoot[s])]).norm() / h;
       float dt = (w[f].pos[ci(kToe[s])] - w[g].pos[ci(kToe[s])]).norm() / h;
@@ -37,6 +45,28 @@ std::vector<std::array<bool, 2>> san_foot_contacts(const CanonRig& source,
     }
   }
   return out;
+}
+
+// planted_heights on the source's canonical world poses.
+std::vector<std::array<float, 2>>
+heights_in(const CanonRig& source, const std::vector<CanonWorld>& w, const CanonRig& target) {
+  const float scale = source.leg_length > 0 && target.leg_length > 0
+                          ? target.leg_length / source.leg_length
+                          : (source.height > 0 ? target.height / source.height : 1.0f);
+  std::vector<std::array<float, 2>> out(w.size());
+  for (size_t f = 0; f < w.size(); ++f)
+    for (int s = 0; s < 2; ++s) {
+      const float over = w[f].pos[ci(kFoot[s])].y() - source.ground - source.heel_height[s];
+      out[f][size_t(s)] = target.ground + target.heel_height[s] + over * scale;
+    }
+  return out;
+}
+
+} // namespace
+
+std::vector<std::array<bool, 2>> san_foot_contacts(const CanonRig& source,
+                                                   const std::vector<CanonPose>& poses, float fps) {
+  return planted_in(source, world_of(source, poses), fps);
 }
 
 int san_blend_frames(float fps) {
@@ -113,9 +143,8 @@ void fix_feet(const CanonRig& target, const std::vector<std::array<bool, 2>>& pl
         for (int g = f; g < e; ++g)
           y += (*planted_height)[size_t(g)][size_t(s)];
         y /= float(e - f);
-        // Only a copy that floats or sinks by more than the contact detector's toe tolerance
-        // (3 cm at 1.8 m, foot_contacts.h) is brought to the source's height.
-        if (std::abs(mean.y() - y) > 0.03f * target.height / 1.8f) mean.y() = y;
+        // Only a copy that floats or sinks beyond the detector's toe tolerance moves.
+        if (std::abs(mean.y() - y) > kHeightTolerance * target.height) mean.y() = y;
       }
       for (int g = f; g < e; ++g) {
         offset[g] = mean - w[g].pos[foot];
@@ -146,25 +175,14 @@ void fix_feet(const CanonRig& target, const std::vector<std::array<bool, 2>>& pl
 std::vector<std::array<float, 2>> planted_heights(const CanonRig& source,
                                                   const std::vector<CanonPose>& source_poses,
                                                   const CanonRig& target) {
-  const float scale = source.leg_length > 0 && target.leg_length > 0
-                          ? target.leg_length / source.leg_length
-                          : (source.height > 0 ? target.height / source.height : 1.0f);
-  std::vector<std::array<float, 2>> out(source_poses.size());
-  for (size_t f = 0; f < source_poses.size(); ++f) {
-    const CanonWorld w = canon_fk(source, source_poses[f]);
-    for (int s = 0; s < 2; ++s) {
-      const float over = w.pos[ci(kFoot[s])].y() - source.ground - source.heel_height[s];
-      out[f][size_t(s)] = target.ground + target.heel_height[s] + over * scale;
-    }
-  }
-  return out;
+  return heights_in(source, world_of(source, source_poses), target);
 }
 
 void san_foot_fix(const CanonRig& source, const std::vector<CanonPose>& source_poses,
                   const CanonRig& target, std::vector<CanonPose>& poses, float fps) {
-  const auto heights = planted_heights(source, source_poses, target);
-  fix_feet(target, san_foot_contacts(source, source_poses, fps), poses, san_blend_frames(fps),
-           &heights);
+  const std::vector<CanonWorld> w = world_of(source, source_poses); // once for both
+  const auto heights = heights_in(source, w, target);
+  fix_feet(target, planted_in(source, w, fps), poses, san_blend_frames(fps), &heights);
 }
 
 } // namespace tactile
