@@ -55,4 +55,25 @@ std::vector<float> separate_label_groups(const std::vector<LabelBox>& boxes, int
   return dy;
 }
 
+std::vector<float> keep_label_groups_inside(const std::vector<LabelBox>& boxes, int groups,
+                                            float width, float margin) {
+  constexpr float inf = std::numeric_limits<float>::infinity();
+  std::vector<float> lo(size_t(std::max(groups, 0)), inf), hi(lo.size(), -inf);
+  for (const LabelBox& b : boxes) {
+    if (b.group < 0 || b.group >= groups) continue;
+    lo[size_t(b.group)] = std::min(lo[size_t(b.group)], b.x0);
+    hi[size_t(b.group)] = std::max(hi[size_t(b.group)], b.x1);
+  }
+  std::vector<float> dx(lo.size(), 0.0f);
+  const float left = margin, right = width - margin;
+  for (size_t i = 0; i < lo.size(); ++i) {
+    if (lo[i] > hi[i]) continue; // no boxes
+    if (hi[i] - lo[i] > right - left || lo[i] < left)
+      dx[i] = left - lo[i];
+    else if (hi[i] > right)
+      dx[i] = right - hi[i];
+  }
+  return dx;
+}
+
 } // namespace tactile::render

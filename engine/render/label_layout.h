@@ -3,7 +3,9 @@
 // cover each other when the characters come close on screen (a walk passing by, a wide name).
 // Groups that overlap are moved up, the lower one staying above its head: processed from the
 // lowest on screen up, each group rises just above every group already placed that it would
-// cover horizontally. Pure geometry on pixel boxes (y grows downwards), no GL.
+// cover horizontally. A group that would run past the view's left or right edge (a character
+// near the edge, or a view narrowed by the viewer's panels) slides sideways into it first.
+// Pure geometry on pixel boxes (y grows downwards), no GL.
 #pragma once
 
 #include <vector>
@@ -19,5 +21,11 @@ struct LabelBox {
 /// `gap` pixels between groups that overlap horizontally. Boxes of a group outside 0..groups-1
 /// are ignored.
 std::vector<float> separate_label_groups(const std::vector<LabelBox>& boxes, int groups, float gap);
+
+/// The horizontal shift (pixels) of each group 0..groups-1 that keeps its boxes inside
+/// [margin, width - margin]: 0 for a group already inside; a group wider than that span starts
+/// at `margin`. Boxes of a group outside 0..groups-1 are ignored.
+std::vector<float> keep_label_groups_inside(const std::vector<LabelBox>& boxes, int groups,
+                                            float width, float margin);
 
 } // namespace tactile::render

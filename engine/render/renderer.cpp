@@ -452,11 +452,18 @@ struct Renderer::Impl {
       at[i] = p;
       shown[i] = true;
     }
-    const std::vector<float> dy = separate_label_groups(boxes, int(anchors.size()), 2.0f);
+    const int groups = int(anchors.size());
+    const std::vector<float> dx = keep_label_groups_inside(boxes, groups, float(v.width), 4.0f);
+    for (LabelBox& b : boxes) {
+      b.x0 += dx[size_t(b.group)];
+      b.x1 += dx[size_t(b.group)];
+    }
+    const std::vector<float> dy = separate_label_groups(boxes, groups, 2.0f);
     for (size_t i = 0; i < v.labels.size(); ++i) {
       if (!shown[i]) continue;
-      const float shift = group[i] >= 0 ? dy[size_t(group[i])] : 0.0f;
-      push_text(v.labels[i], float(v.x) + at[i].x, float(v.y) + at[i].y + shift);
+      const glm::vec2 shift =
+          group[i] >= 0 ? glm::vec2(dx[size_t(group[i])], dy[size_t(group[i])]) : glm::vec2(0.0f);
+      push_text(v.labels[i], float(v.x) + at[i].x + shift.x, float(v.y) + at[i].y + shift.y);
     }
   }
 

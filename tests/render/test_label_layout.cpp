@@ -45,3 +45,19 @@ TEST_CASE("label groups that overlap rise above each other; apart ones stay", "[
   CHECK(separate_label_groups({{0, 0, 100, 20, 0}}, 1, 2.0f) == std::vector<float>{0.0f});
   CHECK(separate_label_groups({}, 0, 2.0f).empty());
 }
+
+TEST_CASE("label groups past the view's edges slide into it", "[render]") {
+  // Group 0 runs 40 px past the right edge of an 800 px view, group 1 starts 20 px left of it,
+  // group 2 is inside, group 3 is wider than the view.
+  const std::vector<LabelBox> boxes = {
+      {700, 100, 840, 120, 0}, {720, 122, 820, 138, 0}, {-20, 100, 100, 120, 1},
+      {300, 100, 400, 120, 2}, {-100, 50, 1000, 70, 3},
+  };
+  const auto dx = keep_label_groups_inside(boxes, 4, 800.0f, 4.0f);
+  REQUIRE(dx.size() == 4);
+  CHECK(dx[0] == Approx(796.0f - 840.0f)); // the group's widest box ends at the margin
+  CHECK(dx[1] == Approx(24.0f));
+  CHECK(dx[2] == 0.0f);
+  CHECK(dx[3] == Approx(104.0f)); // too wide: starts at the left margin
+  CHECK(keep_label_groups_inside({}, 0, 800.0f, 4.0f).empty());
+}
