@@ -11,6 +11,7 @@
 #include "retarget/contacts/bind_motion.h"
 #include "retarget/metrics/metrics.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 
@@ -30,7 +31,9 @@ int run(int argc, char** argv) {
               "else against the copy motion) and\n"
               "the limb penetration rate. R holds the retargeted motion on T's skeleton (same\n"
               "joint names; a .glb from `tactile retarget` or a .bvh); the source motion comes\n"
-              "from --motion (on S's skeleton) or --clip of S.");
+              "from --motion (on S's skeleton) or --clip of S. The penetration is split by\n"
+              "the pair of parts whose triangles collide (the 3 largest printed, every one in\n"
+              "the JSON's penetration_by_parts).");
   p.option("--source", "S", "source character (.glb/.gltf/.bvh; self-contacts need a mesh)",
            &source)
       .option("--motion", "M", "source motion file on the source's skeleton", &motion)
@@ -113,6 +116,14 @@ int run(int argc, char** argv) {
   };
   std::printf("frames            %d (%d with source self-contacts)\n", m.frames, m.contact_frames);
   std::printf("penetration       %s\n", num(m.penetration).c_str());
+  // Where it comes from: the largest part pairs (all in the JSON).
+  for (size_t i = 0; i < std::min<size_t>(3, m.penetration_by_parts.size()); ++i) {
+    const PartPairPenetration& p = m.penetration_by_parts[i];
+    std::printf(
+        "  %-28s %.6g (%.0f %%)\n",
+        (std::string(penetration_part_name(p.a)) + "-" + penetration_part_name(p.b)).c_str(),
+        p.penetration, m.penetration > 0 ? 100.0 * p.penetration / m.penetration : 0.0);
+  }
   std::printf("contact_error     %s\n", num(m.contact_error).c_str());
   std::printf("foot_accuracy     %s\n", num(m.foot_accuracy).c_str());
   std::printf("position_error    %s (against %s)\n", num(m.position_error).c_str(),

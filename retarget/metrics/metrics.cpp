@@ -7,6 +7,7 @@
 #include "retarget/metrics/penetration_rate.h"
 #include "retarget/penetration/cone_field.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -189,11 +190,12 @@ Metrics compute_metrics(const MetricsCase& in, const MetricsSettings& settings,
   ps.weighting.geodesic = settings.geodesic;
   ps.weighting.strength = settings.geodesic_strength;
   ps.geodesic.landmarks = settings.geodesic_landmarks;
-  PenetrationEnergy energy(
-      normalized, ps,
+  PenetrationEnergy::PairRule rule =
       motion_penetration_rule(*in.target_rig, normalized.positions, normalized.triangles,
-                              settings.skip_adjacent_hops, settings.ignore_rest_intersections),
-      stages.sub(0.45, 0.55));
+                              settings.skip_adjacent_hops, settings.ignore_rest_intersections);
+  const std::vector<int> part_of = rule.triangle_groups;
+  PenetrationEnergy energy(normalized, ps, std::move(rule), stages.sub(0.45, 0.55));
+  std::vector<double> by_parts(size_t(kCanonCount + 1) * (kCanonCount + 1), 0.0);
   PenetrationRate rate(tgt, *in.target_rig, settings.rate_margin,
                        settings.ignore_rest_intersections);
 
@@ -210,7 +212,13 @@ Metrics compute_metrics(const MetricsCase& in, const MetricsSettings& settings,
     for (size_t v = 0; v < pos.size(); ++v)
       for (int d = 0; d < 3; ++d)
         flat[3 * v + d] = pos[v][d] / h;
-    out.penetration_per_frame[f] = energy.evaluate(flat.data()).energy;
+    const PenetrationEnergy::Frame pf = energy.evaluate(flat.data());
+    out.penetration_per_frame[f] = pf.energy;
+    for (size_t p = 0; p < pf.pairs.size(); ++p) {
+      const int a = part_of[pf.pairs[p].first], b = part_of[pf.pairs[p].second];
+      by_parts[size_t(std::min(a, b)) * (kCanonCount + 1) + size_t(std::max(a, b))] +=
+          pf.pair_energy[p];
+    }
     out.penetration_rate_per_frame[f] = rate.rate(pos, nrm);
     if (!contacts->self[f].empty() && size_t(f) < measured.size()) {
       const auto& pairs = measured[f];
@@ -231,6 +239,15 @@ Metrics compute_metrics(const MetricsCase& in, const MetricsSettings& settings,
   }
   report_progress(progress, 1.0, "metrics");
   out.penetration = mean(out.penetration_per_frame);
+  for (int a = 0; a <= kCanonCount; ++a)
+    for (int b = a; b <= kCanonCount; ++b) {
+      const double e = by_parts[size_t(a) * (kCanonCount + 1) + size_t(b)];
+      if (e > 0 && n > 0) out.penetration_by_parts.push_back({a, b, e / n});
+    }
+  std::stable_sort(out.penetration_by_parts.begin(), out.penetration_by_parts.end(),
+                   [](const PartPairPenetration& x, const PartPairPenetration& y) {
+                     return x.penetration > y.penetration;
+                   });
   out.penetration_rate = mean(out.penetration_rate_per_frame);
   out.contact_error = mean(out.contact_error_per_frame);
   out.contact_error_squared = mean(squared);
@@ -259,6 +276,11 @@ Metrics compute_metrics(const Character& source, const Motion& source_motion,
   return compute_metrics(in, settings, progress);
 }
 
+const char* penetration_part_name(int part) {
+  if (part >= 0 && part < kCanonCount) return kCanonName[size_t(part)];
+  return "static";
+}
+
 nlohmann::json metrics_to_json(const Metrics& m) {
   using nlohmann::json;
   auto num = [](double x) { return std::isnan(x) ? json(nullptr) : json(x); };
@@ -280,6 +302,12 @@ nlohmann::json metrics_to_json(const Metrics& m) {
     per_joint[kCanonName[k]] = num(m.position_distance_per_joint[k]);
   j["position_distance_per_joint"] = per_joint;
   j["penetration_rate"] = num(m.penetration_rate);
+  json parts = json::array();
+  for (const PartPairPenetration& p : m.penetration_by_parts)
+    parts.push_back({{"parts", {penetration_part_name(p.a), penetration_part_name(p.b)}},
+                     {"penetration", p.penetration},
+                     {"share", m.penetration > 0 ? p.penetration / m.penetration : 0.0}});
+  j["penetration_by_parts"] = parts;
   nlohmann::json per_foot = nlohmann::json::object(), names = nlohmann::json::array();
   for (int k = 0; k < kFootJoints; ++k) {
     per_foot[foot_joint_name(k)] = num(m.foot_accuracy_per_joint[size_t(k)]);

@@ -28,6 +28,10 @@
 //                    (copy_canon_poses of the source poses: same rotations, hips displacement
 //                    scaled by the leg ratio).
 //  penetration_rate  retarget/metrics/penetration_rate.h, per frame, mean over frames.
+//  penetration_by_parts  the penetration split by the pair of parts whose triangles collide
+//                    (each triangle's dominant canonical joint, penetration_pairs.h; "static"
+//                    for triangles no canonical joint moves): says where the figure comes
+//                    from (the forearms in the belly, a hand in the thigh).
 //
 // Frames: when the result's frame rate differs from the source's, the result is resampled to
 // the source rate; then source and result must have the same frame count (one frame of slack:
@@ -85,6 +89,15 @@ struct MetricsCase {
   const Motion* reference = nullptr;
 };
 
+/// One line of Metrics::penetration_by_parts.
+struct PartPairPenetration {
+  int a = 0, b = 0;       ///< canonical joint indices, a <= b; kCanonCount = static triangles
+  double penetration = 0; ///< this pair's share of `penetration` (mean over frames)
+};
+
+/// "LeftForeArm", ..., or "static" for kCanonCount.
+const char* penetration_part_name(int part);
+
 struct Metrics {
   int frames = 0;
   int contact_frames = 0;
@@ -101,6 +114,8 @@ struct Metrics {
   /// joints absent from the target. Says where a position error comes from.
   std::array<double, kCanonCount> position_distance_per_joint{};
   double penetration_rate = 0;
+  /// Every part pair with penetration > 0, largest first; the values sum to `penetration`.
+  std::vector<PartPairPenetration> penetration_by_parts;
   std::vector<double> penetration_per_frame;
   std::vector<double> contact_error_per_frame; ///< NaN for frames without contacts
   std::vector<double> foot_accuracy_per_frame;

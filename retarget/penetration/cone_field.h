@@ -109,6 +109,7 @@ public:
     double energy = 0;
     std::vector<TrianglePair> pairs; ///< colliding triangle pairs found this frame
     std::vector<float> weights;      ///< their weights
+    std::vector<double> pair_energy; ///< each pair's weighted penalty (sums to energy)
   };
   /// Detects collisions on `positions` (vertex_count x 3 floats), evaluates E_int and, when
   /// `gradient` is not null, adds dE/dpositions to it (vertex_count x 3). The pairs are held

@@ -68,7 +68,8 @@ PenetrationEnergy::Frame PenetrationEnergy::evaluate(const float* positions, flo
   in.weights = frame.weights.data();
   in.pair_count = int(frame.pairs.size());
   in.sigma = settings_.sigma;
-  frame.energy = cone_field_energy(in, gradient);
+  frame.pair_energy.resize(frame.pairs.size());
+  frame.energy = cone_field_energy(in, gradient, frame.pair_energy.data());
   return frame;
 }
 

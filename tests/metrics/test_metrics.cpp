@@ -145,6 +145,29 @@ TEST_CASE("metrics: an arm swung through the torso penetrates", "[metrics]") {
   CHECK(m.penetration == Approx((m.penetration_per_frame[2] + m.penetration_per_frame[3]) / 4));
   // Foot contacts are untouched by the arm: accuracy 1.
   CHECK(m.foot_accuracy == 1.0);
+  // The split by part pairs sums to the figure, largest first, and every pair holds a left arm
+  // part (the only thing that moved); the JSON carries it with the shares.
+  REQUIRE_FALSE(m.penetration_by_parts.empty());
+  double sum = 0;
+  for (size_t i = 0; i < m.penetration_by_parts.size(); ++i) {
+    const PartPairPenetration& p = m.penetration_by_parts[i];
+    sum += p.penetration;
+    CHECK(p.a <= p.b);
+    if (i > 0) CHECK(p.penetration <= m.penetration_by_parts[i - 1].penetration);
+    const std::string parts =
+        std::string(penetration_part_name(p.a)) + "-" + penetration_part_name(p.b);
+    INFO(parts);
+    CHECK((parts.find("LeftArm") != std::string::npos ||
+           parts.find("LeftForeArm") != std::string::npos ||
+           parts.find("LeftHand") != std::string::npos));
+  }
+  CHECK(sum == Approx(m.penetration).epsilon(1e-9));
+  const auto j = metrics_to_json(m);
+  REQUIRE(j["penetration_by_parts"].size() == m.penetration_by_parts.size());
+  CHECK(j["penetration_by_parts"][0]["parts"].size() == 2);
+  CHECK(j["penetration_by_parts"][0]["share"].get<double>() ==
+        Approx(m.penetration_by_parts[0].penetration / m.penetration));
+  CHECK(std::string(penetration_part_name(kCanonCount)) == "static");
 }
 
 TEST_CASE("metrics: contact error is the mean height-normalised pair distance", "[metrics]") {
@@ -237,6 +260,7 @@ TEST_CASE("metrics: JSON keys and bad input", "[metrics]") {
   }
   CHECK(j["contact_error"].is_null());
   CHECK(j["penetration"].get<double>() == 0.0);
+  CHECK(j["penetration_by_parts"].empty()); // nothing collides
 
   Motion longer = make_motion(s.src.character.skeleton, 9, 30.0f, nullptr);
   CHECK_THROWS_WITH(compute_metrics(s.in(sm, longer), fast()),
