@@ -2,6 +2,7 @@
 // with a target their transfer through the vertex correspondence and which of them the
 // retargeter enforces (retarget/contacts/reach_gate.h).
 #include "app/cli.h"
+#include "app/settings_flags.h"
 #include "engine/core/error.h"
 #include "engine/core/files.h"
 #include "engine/humanoid/humanoid.h"
@@ -71,7 +72,8 @@ int run(int argc, char** argv) {
     throw UsageError("--gap must be surface or vertices");
   if (!json_out.empty()) check_writable(json_out);
 
-  Asset src = load_asset(source);
+  std::vector<std::string> warnings;
+  Asset src = load_asset_noting(source, warnings);
   // A skeleton-only source (a BVH) has foot contacts but no surface for self-contacts.
   const bool has_mesh = src.character.has_mesh();
   const std::string skin_it =
@@ -84,7 +86,7 @@ int run(int argc, char** argv) {
   Motion m;
   std::string label;
   if (!motion.empty()) {
-    Asset ma = load_asset(motion);
+    Asset ma = load_asset_noting(motion, warnings);
     const Motion& c = select_clip(ma, clip);
     m = bind_motion(src.character.skeleton, ma.character.skeleton, c, motion);
     label = motion + (c.name.empty() ? "" : " [" + c.name + "]");
@@ -93,7 +95,6 @@ int run(int argc, char** argv) {
     m = select_clip(src, clip);
     label = source + " [" + m.name + "]";
   }
-  std::vector<std::string> warnings;
   if (!has_mesh)
     warnings.push_back(source +
                        ": source has no mesh: foot contacts only (self-contacts need "
@@ -104,7 +105,9 @@ int run(int argc, char** argv) {
   print_warnings(warnings);
   std::optional<Asset> tgt;
   if (!target.empty()) {
-    tgt = load_asset(target);
+    std::vector<std::string> loaded;
+    tgt = load_asset_noting(target, loaded);
+    print_warnings(loaded);
     if (!tgt->character.has_mesh()) throw Error(target, "target needs a mesh");
     tgt->character.source_path = target;
   }

@@ -129,7 +129,7 @@ int run(int argc, char** argv) {
 
   // results[case][method]
   std::vector<std::vector<RetargetResult>> results(cases.size());
-  std::vector<std::vector<std::string>> warnings(cases.size()); // the Retargeter's, per case
+  std::vector<std::vector<std::string>> warnings(cases.size()); // per case
   ProgressBar bar("eval", quiet);
   const double per_case = 1.0 / cases.size();
   for (size_t c = 0; c < cases.size(); ++c) {
@@ -146,7 +146,8 @@ int run(int argc, char** argv) {
                   [&](double f, const std::string&) {
                     return bar.update(base + per_case * 0.3 * f, k.name + ": contacts");
                   });
-    warnings[c] = rt.warnings();
+    warnings[c] = in.warnings; // the loaders', then the Retargeter's
+    warnings[c].insert(warnings[c].end(), rt.warnings().begin(), rt.warnings().end());
     for (size_t m = 0; m < settings.size(); ++m) {
       double mb = base + per_case * (0.3 + 0.7 * m / settings.size());
       auto progress = [&](double f, const std::string&) {

@@ -58,26 +58,26 @@ int run(int argc, char** argv) {
   if (geodesic != "on" && geodesic != "off") throw UsageError("--geodesic must be on or off");
   if (!json_out.empty()) check_writable(json_out);
 
-  Asset src = load_asset(source);
+  std::vector<std::string> warnings;
+  Asset src = load_asset_noting(source, warnings);
   src.character.source_path = source;
   if (!src.character.has_mesh())
-    print_warnings({source +
-                    ": source has no mesh: no self-contacts, so contact_error is n/a "
-                    "(skin its skeleton with `tactile make-character --skeleton " +
-                    source + "`)"});
+    warnings.push_back(source +
+                       ": source has no mesh: no self-contacts, so contact_error is n/a "
+                       "(skin its skeleton with `tactile make-character --skeleton " +
+                       source + "`)");
   Motion sm;
   if (!motion.empty()) {
-    Asset ma = load_asset(motion);
+    Asset ma = load_asset_noting(motion, warnings);
     sm = bind_motion(src.character.skeleton, ma.character.skeleton, select_clip(ma, clip), motion);
   } else {
     if (src.clips.empty()) throw Error(source, "has no animation: give the motion with --motion M");
     sm = select_clip(src, clip);
   }
-  std::vector<std::string> warnings;
   sm = read_without_collapsed_scales(src.character.skeleton, sm, motion.empty() ? source : motion,
                                      warnings);
+  Asset tgt = load_asset_noting(target, warnings);
   print_warnings(warnings);
-  Asset tgt = load_asset(target);
   tgt.character.source_path = target;
   if (!tgt.character.has_mesh()) throw Error(target, "target needs a mesh");
   Asset res = load_asset(result);

@@ -141,8 +141,9 @@ int run(int argc, char** argv) {
   tg.push_back(
       {std::make_shared<Character>(std::move(in.target.character)), stem_of(targets.front())});
   for (size_t i = 1; i < targets.size(); ++i)
-    tg.push_back(
-        {std::make_shared<Character>(load_asset(targets[i]).character), stem_of(targets[i])});
+    tg.push_back({std::make_shared<Character>(load_asset_noting(targets[i], in.warnings).character),
+                  stem_of(targets[i])});
+  print_warnings(in.warnings);
   auto src = std::make_shared<Character>(std::move(in.source.character));
   auto mot = std::make_shared<Motion>(std::move(in.motion));
   int max_source_frames = 0;

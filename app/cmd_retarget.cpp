@@ -75,6 +75,7 @@ int run(int argc, char** argv) {
   if (!report.empty()) check_writable(report);
 
   LoadedInputs in = load_inputs(source, motion, clip, target);
+  print_warnings(in.warnings);
   Motion gt;
   RunOptions options;
   if (!reference.empty()) {

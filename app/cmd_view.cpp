@@ -81,17 +81,14 @@ viewer::LoadedInputs load_for_viewer(viewer::OpenRequest r) {
   LoadedInputs in = load_inputs(r.source, r.motion, r.clip, r.targets.front());
   viewer::LoadedInputs out;
   out.resolved = r;
-  for (const auto& w : in.source.warnings)
-    out.warnings.push_back(r.source + ": " + w);
+  out.warnings = in.warnings; // source, motion and first target
   out.source = std::make_shared<Character>(std::move(in.source.character));
   out.motion = std::make_shared<Motion>(std::move(in.motion));
   out.source_label = stem_of(r.source) + " (source)";
   out.targets.push_back(std::make_shared<Character>(std::move(in.target.character)));
   out.target_labels.push_back(stem_of(r.targets.front()));
   for (size_t i = 1; i < r.targets.size(); ++i) {
-    Asset a = load_asset(r.targets[i]);
-    for (const auto& w : a.warnings)
-      out.warnings.push_back(r.targets[i] + ": " + w);
+    Asset a = load_asset_noting(r.targets[i], out.warnings);
     out.targets.push_back(std::make_shared<Character>(std::move(a.character)));
     out.target_labels.push_back(stem_of(r.targets[i]));
   }

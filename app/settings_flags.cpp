@@ -206,15 +206,22 @@ Motion motion_for_skeleton(const Skeleton& s, const Skeleton& from, const Motion
   return out;
 }
 
+Asset load_asset_noting(const std::string& file, std::vector<std::string>& warnings) {
+  Asset a = load_asset(file);
+  for (const std::string& w : a.warnings)
+    warnings.push_back(file + ": " + w);
+  return a;
+}
+
 LoadedInputs load_inputs(const std::string& source, const std::string& motion,
                          const std::string& clip, const std::string& target) {
   if (source.empty()) throw UsageError("--source is required");
   if (target.empty()) throw UsageError("--target is required");
   LoadedInputs in;
-  in.source = load_asset(source);
-  in.target = load_asset(target);
+  in.source = load_asset_noting(source, in.warnings);
+  in.target = load_asset_noting(target, in.warnings);
   if (!motion.empty()) {
-    Asset m = load_asset(motion);
+    Asset m = load_asset_noting(motion, in.warnings);
     const Motion& clipm = select_clip(m, clip);
     in.motion =
         motion_for_skeleton(in.source.character.skeleton, m.character.skeleton, clipm, motion);

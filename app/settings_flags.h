@@ -50,8 +50,14 @@ struct LoadedInputs {
   Asset source;
   Asset target;
   Motion motion;
-  std::string motion_label; ///< file and clip, for reports
+  std::string motion_label;          ///< file and clip, for reports
+  std::vector<std::string> warnings; ///< the loaders' (load_asset_noting), "FILE: what"
 };
+/// load_asset, its warnings (skipped primitives, a node pose off the bind pose, BVH units...)
+/// appended to `warnings` as "FILE: what": a command prints them before its long work, so a
+/// mesh the loader left out is explained before an error that needs it.
+Asset load_asset_noting(const std::string& file, std::vector<std::string>& warnings);
+
 LoadedInputs load_inputs(const std::string& source, const std::string& motion,
                          const std::string& clip, const std::string& target);
 

@@ -1,5 +1,6 @@
 // tactile retarget and tactile eval on shared files: outputs, report keys, refused settings and
 // outputs (clear message, non-zero exit, no file left).
+#include "tests/io/test_gltf_reference.h"
 #include "tests/support.h"
 
 #include <nlohmann/json.hpp>
@@ -233,4 +234,32 @@ TEST_CASE("eval and retarget measure the position error against a case's referen
   CHECK(log.find("slim.glb") != std::string::npos);
   CHECK(log.find("holds no motion") != std::string::npos);
   CHECK(!fs::exists(out));
+}
+
+TEST_CASE("retarget prints the loader's warnings before an error that needs what it skipped",
+          "[app]") {
+  // The bundled bulky with its skin weights stripped: the loader skips the mesh (a warning) and
+  // network+eso, which needs one, fails; the warning says why, before the error.
+  TempDir dir;
+  RefGltf g(source_path("assets/characters/bulky.glb"));
+  for (auto& mesh : g.doc["meshes"])
+    for (auto& prim : mesh["primitives"])
+      prim["attributes"].erase("WEIGHTS_0");
+  const std::string target = dir.file("unweighted.glb");
+  write_bytes(target, make_glb(g.doc, g.buffers.at(0)));
+  const std::string out = dir.file("x.glb");
+  std::string log;
+  const int rc = run_command(tactile_cmd("retarget --quiet --source '" +
+                                         source_path("assets/motions/clap.glb") + "' --target '" +
+                                         target + "' --method network+eso --out '" + out + "'"),
+                             &log);
+  INFO(log);
+  CHECK(rc == 1);
+  const size_t warned = log.find("warning: " + target + ": mesh 0");
+  const size_t failed = log.find("need a target mesh");
+  CHECK(log.find("no JOINTS_0/WEIGHTS_0; skipped") != std::string::npos);
+  REQUIRE(warned != std::string::npos);
+  REQUIRE(failed != std::string::npos);
+  CHECK(warned < failed);
+  CHECK_FALSE(fs::exists(out));
 }
