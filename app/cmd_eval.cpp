@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <map>
+#include <set>
 #include <sstream>
 
 namespace tactile::cli {
@@ -171,9 +172,13 @@ int run(int argc, char** argv) {
     }
   }
   bar.finish();
+  // Each warning once, with the first case that gave it (a file's loader warnings come with
+  // every case that reads it; the JSON keeps them per case).
+  std::set<std::string> printed;
   for (size_t c = 0; c < cases.size(); ++c)
     for (const auto& w : warnings[c])
-      std::fprintf(stderr, "warning: %s: %s\n", cases[c].name.c_str(), w.c_str());
+      if (printed.insert(w).second)
+        std::fprintf(stderr, "warning: %s: %s\n", cases[c].name.c_str(), w.c_str());
 
   // Means over cases (NaN values, e.g. no contact frames, are left out of a mean).
   std::vector<std::array<double, 5>> mean(settings.size());

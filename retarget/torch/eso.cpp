@@ -6,7 +6,8 @@
 // evaluates E_full(t) (previous output frame fixed) and takes one step on z and d. Collision
 // pairs are detected on the detached pose (full mesh) every EsoOptions::redetect_every steps and
 // held fixed in between. The frame is then decoded from the final z, and that decode's decoder
-// state carries on to t+1.
+// state carries on to t+1. A contact episode's first frames take more steps
+// (EsoOptions::onset_step_factor).
 #include "engine/core/error.h"
 #include "engine/geometry/geodesic.h"
 #include "retarget/canon/foot_ik.h"
@@ -78,6 +79,8 @@ struct NetworkRetargeter::Impl {
   CanonPose prev_source;
   FootAnchors anchors; // where the output's feet were planted (E_foot, EnergyWeights::foot_anchor)
   int frame = 0;
+  bool was_holding = false; // frame t-1 had contact pairs to hold
+  int onset_left = 0;       // frames of the current episode's onset still to boost
 
   // Scratch of the active set.
   energy::ActiveSetBuilder active_builder;
@@ -118,6 +121,8 @@ struct NetworkRetargeter::Impl {
     prev_hips = prev_pos = Tensor();
     anchors.reset();
     frame = 0;
+    was_holding = false;
+    onset_left = 0;
     started = true;
   }
 
@@ -404,7 +409,17 @@ struct NetworkRetargeter::Impl {
     Tensor z;
     FrameInputs anchored = in;
     anchors.apply(anchored, s.weights.foot_anchor);
-    CanonPose out = decode_frame(h, anchored, s, eso, &z);
+    // A contact episode's first frames take more steps (EsoOptions::onset_step_factor).
+    const bool holding = !in.contacts.empty();
+    if (holding && !was_holding)
+      onset_left = std::max(1, int(std::lround(options.onset_seconds * fps)));
+    was_holding = holding;
+    RetargetSettings run = s;
+    if (onset_left > 0) {
+      run.iterations = s.iterations * std::max(1, options.onset_step_factor);
+      --onset_left;
+    }
+    CanonPose out = decode_frame(h, anchored, run, eso, &z);
     anchors.update(target_rig, anchored, out);
     if (eso && options.carry_encoder_state && !precomputed) {
       torch::NoGradGuard ng;

@@ -98,6 +98,21 @@ struct EsoOptions {
   /// 0.2800 / 0.0127 / 9.8e-5 against 0.3019 / 0.0152 / 1.38e-4 off; shared cases 2.235 /
   /// 0.118 against 2.391 / 0.125.
   bool carry_encoder_state = true;
+  /// The first frames of a contact episode (a frame with pairs to hold after one without),
+  /// over onset_seconds at the clip's rate (at least 1 frame), take onset_step_factor times
+  /// the N steps. Where the hands arrive on the body the frame's energy has several minima
+  /// (the hand resting on the hip's surface or sunk in it), the episode's later frames stay in
+  /// the one its start reached (the decoder and the carried encoder state keep it), and N steps
+  /// from wherever the network's decode lands reached either: hands-on-hips onto bulky, the
+  /// bundled file, six copies of it scaled by 0.9997-1.0003 and one rebuilt in centimetres
+  /// under a 0.01 node (the same mesh to float rounding) gave penetration 0.13-0.31; with 4x
+  /// over 0.1 s 0.15-0.23. Measured (penetration / contact error / foot accuracy / position
+  /// error): 18 generated cases 0.1947 / 0.00887 / 0.997 / 5.07e-5 -> 0.1761 / 0.00879 / 0.997
+  /// / 5.09e-5; shared 1.8365 / 0.0254 / 0.960 -> 1.8445 / 0.0237 / 0.960; 18 cases on three
+  /// body shapes no file holds (README "Unseen shapes") 0.2272 / 0.0127 / 0.990 / 7.10e-5 ->
+  /// 0.2070 / 0.0124 / 0.996 / 6.86e-5. 1 = off.
+  int onset_step_factor = 4;
+  double onset_seconds = 0.1;
   /// Frames whose plain decode has no self-contact pair to hold and no penetrating triangle
   /// pair (the first detection) take no ESO steps: the geometric terms are inactive there and
   /// the decode already minimises the rest (it was trained on the same energy).

@@ -284,7 +284,7 @@ TEST_CASE("ESO lowers E_full(t) on a frame with a forced contact", "[network]") 
   CanonPose a = plain.step(s.poses[t], in[t], st, false);
   CanonPose b = eso.step(s.poses[t], in[t], st, true);
   const EsoFrameStats& es = eso.last_eso_stats();
-  CHECK(es.steps == 30);
+  CHECK(es.steps == 30 * EsoOptions{}.onset_step_factor); // the contact's first frame
   CHECK(es.energy_end < es.energy_start);
 
   // Scored independently by the energy's own evaluator, with the same previous frame.
@@ -313,7 +313,9 @@ TEST_CASE("ESO re-detects collisions at the settings' interval", "[network]") {
     st.iterations = 30;
     st.redetect = redetect;
     REQUIRE(redetect_of(st) == (redetect ? redetect : 10));
-    NetworkRetargeter eso(w, s.srig, s.target, s.trig);
+    EsoOptions plain_onset;
+    plain_onset.onset_step_factor = 1; // frame t starts a contact: N steps, not more
+    NetworkRetargeter eso(w, s.srig, s.target, s.trig, nullptr, plain_onset);
     eso.reset(30.0f);
     for (int f = 0; f < t; ++f)
       eso.step(s.poses[f], in[f], st, false);
@@ -326,6 +328,38 @@ TEST_CASE("ESO re-detects collisions at the settings' interval", "[network]") {
   bad.method = Method::NetworkEso;
   bad.redetect = -1;
   CHECK_THROWS_WITH(validate(bad), Catch::Contains("redetect"));
+}
+
+TEST_CASE("ESO takes more steps over a contact episode's first 0.1 s", "[network]") {
+  const std::string w = default_network_weights();
+  Scene s;
+  // Contacts on frames 2-7 and 10-11: two episodes.
+  auto in = s.inputs();
+  const auto touching = inputs_with_hands_touching(s, 0)[0].contacts;
+  for (int f : {2, 3, 4, 5, 6, 7, 10, 11})
+    in[size_t(f)].contacts = touching;
+  RetargetSettings st;
+  st.method = Method::NetworkEso;
+  st.iterations = 5;
+  for (float fps : {30.0f, 60.0f}) {
+    NetworkRetargeter eso(w, s.srig, s.target, s.trig);
+    eso.reset(fps);
+    const int onset = int(std::lround(0.1 * fps)); // 3 frames at 30 fps, 6 at 60
+    std::vector<int> steps;
+    for (int f = 0; f < 12; ++f) {
+      eso.step(s.poses[size_t(f)], in[size_t(f)], st, true);
+      steps.push_back(eso.last_eso_stats().steps);
+    }
+    INFO("fps " << fps);
+    const int boosted = 5 * EsoOptions{}.onset_step_factor;
+    REQUIRE(boosted > 5);
+    for (int f = 0; f < 12; ++f) {
+      INFO("frame " << f);
+      const bool first_episode = f >= 2 && f < 2 + onset && f <= 7;
+      const bool second_episode = f >= 10 && f < 10 + onset;
+      CHECK(steps[size_t(f)] == (first_episode || second_episode ? boosted : 5));
+    }
+  }
 }
 
 TEST_CASE("ESO decodes its best iterate by the true E_full(t)", "[network]") {
@@ -348,6 +382,7 @@ TEST_CASE("ESO decodes its best iterate by the true E_full(t)", "[network]") {
     st.weights.torso_weight = 1;
     EsoOptions last_o, best_o;
     last_o.keep_best = false;
+    last_o.onset_step_factor = best_o.onset_step_factor = 1; // 30 steps at the contact's onset
     NetworkRetargeter last(w, s.srig, s.target, s.trig, nullptr, last_o),
         best(w, s.srig, s.target, s.trig, nullptr, best_o);
     last.reset(30.0f);

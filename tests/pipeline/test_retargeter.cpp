@@ -288,7 +288,7 @@ TEST_CASE("a planted foot stays where it was planted", "[pipeline]") {
   const float a = largest_slide(anchored), p = largest_slide(paper);
   INFO("largest slide of a planted foot: anchored " << a << " m, paper's E_foot " << p << " m");
   CHECK(a < 0.015f);
-  CHECK(p > 0.02f); // the shipped network: 4.5 mm and 2.4 cm
+  CHECK(p > 0.008f); // the shipped network: 2.5 mm and 1.0 cm (2.4 cm before the onset steps)
   CHECK(p > 3 * a);
   CHECK(anchored.metrics.foot_accuracy == 1.0);
 }
