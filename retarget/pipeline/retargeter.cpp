@@ -11,8 +11,11 @@
 #include "retarget/contacts/reach_gate.h"
 #include "retarget/metrics/penetration_pairs.h"
 #include "retarget/pipeline/method_runner.h"
+#include "retarget/pipeline/solve_scale.h"
 
 #include <chrono>
+#include <cstdio>
+#include <optional>
 
 namespace tactile {
 
@@ -29,6 +32,17 @@ struct Retargeter::Impl {
   std::vector<std::string> warnings;
   std::unique_ptr<CollisionDetector> detector; // target, all pairs, for the overlay
   std::unique_ptr<MethodRunner> runner;        // caches the optimiser / network across runs
+  // The methods' target (solve_scale.h): the target itself, or a copy scaled by `scale` when
+  // its height is far from any body size; the copy poses likewise.
+  float scale = 1.0f;
+  Character scaled_target;
+  CanonRig scaled_rig;
+  std::vector<CanonPose> scaled_copy;
+  const Character& solve_target() const { return scale == 1.0f ? target : scaled_target; }
+  const CanonRig& solve_rig() const { return scale == 1.0f ? target_rig : scaled_rig; }
+  const std::vector<CanonPose>& solve_copy() const {
+    return scale == 1.0f ? copy_poses : scaled_copy;
+  }
 
   Impl(const Character& s, const Character& t) : source(s), target(t) {}
 };
@@ -77,7 +91,21 @@ Retargeter::Retargeter(const Character& source, const Motion& motion, const Char
   }
   if (I.target_pairs.size() != size_t(clip.frames)) I.target_pairs.assign(clip.frames, {});
   if (target.has_mesh()) I.detector = overlay_detector(target.mesh, I.target_rig);
-  I.runner = std::make_unique<MethodRunner>(source, target, I.source_rig, I.target_rig);
+  I.scale = solve_scale(I.target_rig.height);
+  if (I.scale != 1.0f) {
+    I.scaled_target = scaled_character(target, I.scale);
+    I.scaled_rig = build_canon_rig(I.scaled_target, tmap);
+    I.scaled_copy = I.copy_poses;
+    scale_hips(I.scaled_copy, I.scale);
+    char what[200];
+    std::snprintf(what, sizeof what,
+                  ": the character is %.4g m tall (outside %.1f-%.0f m: other units than metres?), "
+                  "so the methods solve it scaled to %.1f m; the output keeps the file's units",
+                  double(I.target_rig.height), double(kSolveHeightMin), double(kSolveHeightMax),
+                  double(kSolveHeight));
+    I.warnings.push_back(target.source_path + what);
+  }
+  I.runner = std::make_unique<MethodRunner>(source, I.solve_target(), I.source_rig, I.solve_rig());
   report_progress(progress, 1.0, "ready");
 }
 
@@ -110,11 +138,12 @@ RetargetResult Retargeter::run(const RetargetSettings& settings, const ProgressF
   const int first = std::clamp(options.first, 0, last);
 
   auto t0 = std::chrono::steady_clock::now();
-  MethodInputs in{I.source_poses, I.copy_poses, I.contacts, I.target_pairs, last};
+  MethodInputs in{I.source_poses, I.solve_copy(), I.contacts, I.target_pairs, last};
   I.runner->set_fused_energy(options.fused_energy);
   std::vector<CanonPose> poses = I.runner->run(settings, in, [&](double f, const std::string& s) {
     return !progress || progress(0.8 * f, s);
   });
+  if (I.scale != 1.0f) scale_hips(poses, 1.0f / I.scale);
   double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   poses.erase(poses.begin(), poses.begin() + first);
   r.poses = std::move(poses);
@@ -175,8 +204,23 @@ CanonPose Retargeter::solve_frame(const RetargetSettings& settings, int frame,
   validate(settings);
   Impl& I = *impl_;
   if (frame < 0 || frame >= I.motion.frames) throw Error("frame out of range");
-  MethodInputs in{I.source_poses, I.copy_poses, I.contacts, I.target_pairs, I.motion.frames};
-  return I.runner->solve_frame(settings, in, frame, previous, warm_start, earlier);
+  MethodInputs in{I.source_poses, I.solve_copy(), I.contacts, I.target_pairs, I.motion.frames};
+  if (I.scale == 1.0f)
+    return I.runner->solve_frame(settings, in, frame, previous, warm_start, earlier);
+  // In the methods' scale and back (solve_scale.h).
+  auto scaled = [&](const CanonPose& p) {
+    CanonPose q = p;
+    q.hips *= I.scale;
+    return q;
+  };
+  std::optional<CanonPose> prev;
+  if (previous) prev = scaled(*previous);
+  std::vector<CanonPose> before(earlier.begin(), earlier.end());
+  scale_hips(before, I.scale);
+  CanonPose out = I.runner->solve_frame(settings, in, frame, prev ? &*prev : nullptr,
+                                        scaled(warm_start), before);
+  out.hips /= I.scale;
+  return out;
 }
 
 const Character& Retargeter::source() const {
