@@ -118,7 +118,7 @@ int run(int argc, char** argv) {
       return bar.update(lo + (hi - lo) * f, s);
     };
   };
-  const HumanoidMap smap = map_humanoid(src.character.skeleton, map_source);
+  const HumanoidMap smap = map_humanoid_of(src.character.skeleton, source, map_source);
   const CanonRig srig = build_source_rig(src.character, smap, m);
   const double split = tgt ? 0.85 : 1.0;
   ContactAnalysis a = has_mesh
@@ -128,7 +128,7 @@ int run(int argc, char** argv) {
   std::optional<ReachGateResult> gate;
   std::vector<std::string> reach; // the warnings about contacts out of reach
   if (tgt) {
-    const HumanoidMap tmap = map_humanoid(tgt->character.skeleton, map_target);
+    const HumanoidMap tmap = map_humanoid_of(tgt->character.skeleton, target, map_target);
     const CanonRig trig = build_canon_rig(tgt->character, tmap);
     corr = compute_correspondence(srig, trig, {}, progress(split, 1.0));
     const auto sposes = canon_poses_from_motion(src.character.skeleton, srig, m);

@@ -92,8 +92,8 @@ int run(int argc, char** argv) {
   ms.sigma = sigma;
   ms.geodesic = geodesic == "on";
   ProgressBar bar("metrics", quiet);
-  const HumanoidMap smap = map_humanoid(src.character.skeleton, map_source);
-  const HumanoidMap tmap = map_humanoid(tgt.character.skeleton, map_target);
+  const HumanoidMap smap = map_humanoid_of(src.character.skeleton, source, map_source);
+  const HumanoidMap tmap = map_humanoid_of(tgt.character.skeleton, target, map_target);
   const CanonRig srig = build_source_rig(src.character, smap, sm);
   const CanonRig trig = build_canon_rig(tgt.character, tmap);
   MetricsCase in;

@@ -79,6 +79,12 @@ int canon_index(const std::string& name);
 /// missing required joints (and the notes explaining why) when no usable map results.
 HumanoidMap map_humanoid(const Skeleton& s, const std::string& override_json = {});
 
+/// map_humanoid of the skeleton of the character file `file`: the error for an unusable
+/// skeleton names that file ("FILE: not a usable humanoid skeleton ..."); the override's own
+/// errors keep naming the JSON file.
+HumanoidMap map_humanoid_of(const Skeleton& s, const std::string& file,
+                            const std::string& override_json = {});
+
 /// Like map_humanoid without an override, but never throws: the map may be partial (check
 /// missing_required(); the notes say what failed).
 HumanoidMap map_humanoid_partial(const Skeleton& s);

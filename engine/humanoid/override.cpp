@@ -104,4 +104,14 @@ HumanoidMap map_humanoid(const Skeleton& s, const std::string& override_json) {
   return m;
 }
 
+HumanoidMap map_humanoid_of(const Skeleton& s, const std::string& file,
+                            const std::string& override_json) {
+  try {
+    return map_humanoid(s, override_json);
+  } catch (const Error& e) {
+    if (!e.file().empty() || file.empty()) throw;
+    throw Error(file, e.what());
+  }
+}
+
 } // namespace tactile

@@ -263,3 +263,28 @@ TEST_CASE("retarget prints the loader's warnings before an error that needs what
   CHECK(warned < failed);
   CHECK_FALSE(fs::exists(out));
 }
+
+TEST_CASE("retarget onto a skeleton that is no humanoid names the file", "[app]") {
+  // The bundled bulky with its 22 joints renamed and rechained into one line (a snake): no map.
+  TempDir dir;
+  RefGltf g(source_path("assets/characters/bulky.glb"));
+  const auto joints = g.doc["skins"][0]["joints"];
+  for (size_t i = 0; i < joints.size(); ++i) {
+    auto& node = g.doc["nodes"][joints[i].get<int>()];
+    node.erase("children");
+    node["name"] = "segment" + std::to_string(i);
+    if (i + 1 < joints.size()) node["children"] = json::array({joints[i + 1]});
+  }
+  const std::string target = dir.file("snake.glb");
+  write_bytes(target, make_glb(g.doc, g.buffers.at(0)));
+  const std::string out = dir.file("x.glb");
+  std::string log;
+  const int rc = run_command(tactile_cmd("retarget --quiet --source '" +
+                                         source_path("assets/motions/clap.glb") + "' --target '" +
+                                         target + "' --method copy --out '" + out + "'"),
+                             &log);
+  INFO(log);
+  CHECK(rc == 1);
+  CHECK(log.find("error: " + target + ": not a usable humanoid skeleton") != std::string::npos);
+  CHECK_FALSE(fs::exists(out));
+}
