@@ -31,6 +31,16 @@ nlohmann::json read_json(const std::string& path) {
   return nlohmann::json::parse(f);
 }
 
+// The bundled clap retargeted with `method` onto `target` (an edited bulky): the exit code,
+// with the output in `log`.
+int retarget_clap_onto(const std::string& target, const std::string& method, const std::string& out,
+                       std::string& log) {
+  return run_command(tactile_cmd("retarget --quiet --source '" +
+                                 source_path("assets/motions/clap.glb") + "' --target '" + target +
+                                 "' --method " + method + " --out '" + out + "'"),
+                     &log);
+}
+
 } // namespace
 
 TEST_CASE("retarget writes the target motion and a report with the metric keys", "[app]") {
@@ -249,10 +259,7 @@ TEST_CASE("retarget prints the loader's warnings before an error that needs what
   write_bytes(target, make_glb(g.doc, g.buffers.at(0)));
   const std::string out = dir.file("x.glb");
   std::string log;
-  const int rc = run_command(tactile_cmd("retarget --quiet --source '" +
-                                         source_path("assets/motions/clap.glb") + "' --target '" +
-                                         target + "' --method network+eso --out '" + out + "'"),
-                             &log);
+  const int rc = retarget_clap_onto(target, "network+eso", out, log);
   INFO(log);
   CHECK(rc == 1);
   const size_t warned = log.find("warning: " + target + ": mesh 0");
@@ -279,10 +286,7 @@ TEST_CASE("retarget onto a skeleton that is no humanoid names the file", "[app]"
   write_bytes(target, make_glb(g.doc, g.buffers.at(0)));
   const std::string out = dir.file("x.glb");
   std::string log;
-  const int rc = run_command(tactile_cmd("retarget --quiet --source '" +
-                                         source_path("assets/motions/clap.glb") + "' --target '" +
-                                         target + "' --method copy --out '" + out + "'"),
-                             &log);
+  const int rc = retarget_clap_onto(target, "copy", out, log);
   INFO(log);
   CHECK(rc == 1);
   CHECK(log.find("error: " + target + ": not a usable humanoid skeleton") != std::string::npos);
