@@ -102,12 +102,10 @@ int run(int argc, char** argv) {
                        skin_it + ")");
   m = read_without_collapsed_scales(src.character.skeleton, m, motion.empty() ? source : motion,
                                     warnings);
-  print_warnings(warnings);
   std::optional<Asset> tgt;
-  if (!target.empty()) {
-    std::vector<std::string> loaded;
-    tgt = load_asset_noting(target, loaded);
-    print_warnings(loaded);
+  if (!target.empty()) tgt = load_asset_noting(target, warnings);
+  print_warnings(warnings); // before the target's checks: a skipped mesh is explained first
+  if (tgt) {
     if (!tgt->character.has_mesh()) throw Error(target, "target needs a mesh");
     tgt->character.source_path = target;
   }

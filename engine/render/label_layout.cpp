@@ -5,15 +5,14 @@
 #include <numeric>
 
 namespace tactile::render {
+namespace {
 
-std::vector<float> separate_label_groups(const std::vector<LabelBox>& boxes, int groups,
-                                         float gap) {
-  std::vector<float> dy(size_t(std::max(groups, 0)), 0.0f);
-  if (groups <= 1) return dy;
-  // Each group's bounding box.
+// Each group's bounding box (x0 > x1 for a group without boxes); `present` marks the others.
+std::vector<LabelBox> group_bounds(const std::vector<LabelBox>& boxes, int groups,
+                                   std::vector<bool>& present) {
   constexpr float inf = std::numeric_limits<float>::infinity();
-  std::vector<LabelBox> g(size_t(groups), LabelBox{inf, inf, -inf, -inf, 0});
-  std::vector<bool> present(size_t(groups), false);
+  std::vector<LabelBox> g(size_t(std::max(groups, 0)), LabelBox{inf, inf, -inf, -inf, 0});
+  present.assign(g.size(), false);
   for (const LabelBox& b : boxes) {
     if (b.group < 0 || b.group >= groups) continue;
     LabelBox& u = g[size_t(b.group)];
@@ -23,6 +22,17 @@ std::vector<float> separate_label_groups(const std::vector<LabelBox>& boxes, int
     u.y1 = std::max(u.y1, b.y1);
     present[size_t(b.group)] = true;
   }
+  return g;
+}
+
+} // namespace
+
+std::vector<float> separate_label_groups(const std::vector<LabelBox>& boxes, int groups,
+                                         float gap) {
+  std::vector<float> dy(size_t(std::max(groups, 0)), 0.0f);
+  if (groups <= 1) return dy;
+  std::vector<bool> present;
+  std::vector<LabelBox> g = group_bounds(boxes, groups, present);
   std::vector<int> order(static_cast<size_t>(groups));
   std::iota(order.begin(), order.end(), 0);
   // Lowest on screen (largest bottom) first; ties by index, so the layout is stable.
@@ -57,21 +67,16 @@ std::vector<float> separate_label_groups(const std::vector<LabelBox>& boxes, int
 
 std::vector<float> keep_label_groups_inside(const std::vector<LabelBox>& boxes, int groups,
                                             float width, float margin) {
-  constexpr float inf = std::numeric_limits<float>::infinity();
-  std::vector<float> lo(size_t(std::max(groups, 0)), inf), hi(lo.size(), -inf);
-  for (const LabelBox& b : boxes) {
-    if (b.group < 0 || b.group >= groups) continue;
-    lo[size_t(b.group)] = std::min(lo[size_t(b.group)], b.x0);
-    hi[size_t(b.group)] = std::max(hi[size_t(b.group)], b.x1);
-  }
-  std::vector<float> dx(lo.size(), 0.0f);
+  std::vector<bool> present;
+  const std::vector<LabelBox> g = group_bounds(boxes, groups, present);
+  std::vector<float> dx(g.size(), 0.0f);
   const float left = margin, right = width - margin;
-  for (size_t i = 0; i < lo.size(); ++i) {
-    if (lo[i] > hi[i]) continue; // no boxes
-    if (hi[i] - lo[i] > right - left || lo[i] < left)
-      dx[i] = left - lo[i];
-    else if (hi[i] > right)
-      dx[i] = right - hi[i];
+  for (size_t i = 0; i < g.size(); ++i) {
+    if (!present[i]) continue;
+    if (g[i].x1 - g[i].x0 > right - left || g[i].x0 < left)
+      dx[i] = left - g[i].x0;
+    else if (g[i].x1 > right)
+      dx[i] = right - g[i].x1;
   }
   return dx;
 }

@@ -414,12 +414,13 @@ struct NetworkRetargeter::Impl {
     if (holding && !was_holding)
       onset_left = std::max(1, int(std::lround(options.onset_seconds * fps)));
     was_holding = holding;
-    RetargetSettings run = s;
+    std::optional<RetargetSettings> boosted;
     if (onset_left > 0) {
-      run.iterations = s.iterations * std::max(1, options.onset_step_factor);
+      boosted = s;
+      boosted->iterations = s.iterations * std::max(1, options.onset_step_factor);
       --onset_left;
     }
-    CanonPose out = decode_frame(h, anchored, run, eso, &z);
+    CanonPose out = decode_frame(h, anchored, boosted ? *boosted : s, eso, &z);
     anchors.update(target_rig, anchored, out);
     if (eso && options.carry_encoder_state && !precomputed) {
       torch::NoGradGuard ng;

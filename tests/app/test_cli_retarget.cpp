@@ -7,6 +7,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <functional>
 
 using namespace tactile::test;
 namespace fs = std::filesystem;
@@ -39,6 +40,16 @@ int retarget_clap_onto(const std::string& target, const std::string& method, con
                                  source_path("assets/motions/clap.glb") + "' --target '" + target +
                                  "' --method " + method + " --out '" + out + "'"),
                      &log);
+}
+
+// The bundled bulky with `edit` applied to its glTF JSON, written as dir/name.
+std::string edited_bulky(const TempDir& dir, const std::string& name,
+                         const std::function<void(json&)>& edit) {
+  RefGltf g(source_path("assets/characters/bulky.glb"));
+  edit(g.doc);
+  const std::string path = dir.file(name);
+  write_bytes(path, make_glb(g.doc, g.buffers.at(0)));
+  return path;
 }
 
 } // namespace
@@ -251,12 +262,11 @@ TEST_CASE("retarget prints the loader's warnings before an error that needs what
   // The bundled bulky with its skin weights stripped: the loader skips the mesh (a warning) and
   // network+eso, which needs one, fails; the warning says why, before the error.
   TempDir dir;
-  RefGltf g(source_path("assets/characters/bulky.glb"));
-  for (auto& mesh : g.doc["meshes"])
-    for (auto& prim : mesh["primitives"])
-      prim["attributes"].erase("WEIGHTS_0");
-  const std::string target = dir.file("unweighted.glb");
-  write_bytes(target, make_glb(g.doc, g.buffers.at(0)));
+  const std::string target = edited_bulky(dir, "unweighted.glb", [](json& doc) {
+    for (auto& mesh : doc["meshes"])
+      for (auto& prim : mesh["primitives"])
+        prim["attributes"].erase("WEIGHTS_0");
+  });
   const std::string out = dir.file("x.glb");
   std::string log;
   const int rc = retarget_clap_onto(target, "network+eso", out, log);
@@ -274,16 +284,15 @@ TEST_CASE("retarget prints the loader's warnings before an error that needs what
 TEST_CASE("retarget onto a skeleton that is no humanoid names the file", "[app]") {
   // The bundled bulky with its 22 joints renamed and rechained into one line (a snake): no map.
   TempDir dir;
-  RefGltf g(source_path("assets/characters/bulky.glb"));
-  const auto joints = g.doc["skins"][0]["joints"];
-  for (size_t i = 0; i < joints.size(); ++i) {
-    auto& node = g.doc["nodes"][joints[i].get<int>()];
-    node.erase("children");
-    node["name"] = "segment" + std::to_string(i);
-    if (i + 1 < joints.size()) node["children"] = json::array({joints[i + 1]});
-  }
-  const std::string target = dir.file("snake.glb");
-  write_bytes(target, make_glb(g.doc, g.buffers.at(0)));
+  const std::string target = edited_bulky(dir, "snake.glb", [](json& doc) {
+    const json joints = doc["skins"][0]["joints"];
+    for (size_t i = 0; i < joints.size(); ++i) {
+      json& node = doc["nodes"][joints[i].get<int>()];
+      node.erase("children");
+      node["name"] = "segment" + std::to_string(i);
+      if (i + 1 < joints.size()) node["children"] = json::array({joints[i + 1]});
+    }
+  });
   const std::string out = dir.file("x.glb");
   std::string log;
   const int rc = retarget_clap_onto(target, "copy", out, log);
