@@ -2,6 +2,8 @@
 
 #include "engine/core/error.h"
 #include "engine/core/kinematics.h"
+#include "engine/render/font.h"
+#include "engine/render/label_layout.h"
 
 #include <glm/gtc/matrix_transform.hpp>
 
@@ -12,6 +14,45 @@
 namespace tactile::render {
 
 namespace {
+
+// Glyph size of a grid cell's title; its figure lines are 0.8 of it.
+float grid_label_size(float cell_height) {
+  return std::clamp(cell_height / 18.0f, 13.0f, 24.0f);
+}
+
+// The font whose widths grid cells are laid out with: the default one, which the renderer draws
+// with unless given another.
+const Font& measuring_font() {
+  static const Font font = Font::load_default();
+  return font;
+}
+
+// Pixels a corner line of a cell of this width may take (from x = 10, its backdrop included).
+float corner_room(float cell_width, float size) {
+  return cell_width - 10.0f - std::max(3.0f, size * 0.2f) - 4.0f;
+}
+
+// A grid cell's title size: grid_label_size, smaller (down to 9 px) for a title wider than
+// the cell ("male_base_mesh / network+eso" in a sixth of 1280 px).
+float grid_title_size(const Track& t, float cell_width, float cell_height) {
+  const float size = grid_label_size(cell_height);
+  const float w = measuring_font().text_width(t.label, size);
+  const float room = corner_room(cell_width, size);
+  return w > room && w > 0 ? std::max(9.0f, size * room / w) : size;
+}
+
+// A grid cell's figure lines, each broken at its double spaces where wider than the cell.
+std::vector<std::string> grid_note_lines(const Track& t, float cell_width, float cell_height) {
+  const float size = grid_label_size(cell_height) * 0.8f;
+  std::vector<std::string> lines;
+  for (const std::string& note : t.notes)
+    for (std::string& l :
+         wrap_label_line(note, corner_room(cell_width, size), [&](const std::string& s) {
+           return measuring_font().text_width(s, size);
+         }))
+      lines.push_back(std::move(l));
+  return lines;
+}
 
 constexpr float kTwoPi = 6.2831853f;
 
@@ -235,13 +276,14 @@ Composer::Composer(std::vector<Track> tracks, ComposeOptions options)
     return box;
   };
   // Label block heights (see at_time): a row puts them above the heads, a grid in the corner.
-  auto label_px = [&](int track, float view_h, bool in_grid) {
+  auto label_px = [&](int track, float view_w, float view_h, bool in_grid) {
     if (!options_.overlays.labels) return 0.0f;
     const Track& t = tracks_[size_t(track)];
-    int lines = (t.label.empty() ? 0 : 1) + int(t.notes.size());
+    const int notes =
+        in_grid ? int(grid_note_lines(t, view_w, view_h).size()) : int(t.notes.size());
+    int lines = (t.label.empty() ? 0 : 1) + notes;
     if (lines == 0) return 0.0f;
-    float size = in_grid ? std::clamp(view_h / 18.0f, 13.0f, 24.0f)
-                         : std::clamp(view_h / 32.0f, 13.0f, 24.0f);
+    float size = in_grid ? grid_label_size(view_h) : std::clamp(view_h / 32.0f, 13.0f, 24.0f);
     return 10.0f + size * 1.5f + float(lines - 1) * size * 0.8f * 1.45f;
   };
   if (layout_ == Layout::Row) {
@@ -294,7 +336,7 @@ Composer::Composer(std::vector<Track> tracks, ComposeOptions options)
     }
     float top = 0;
     for (int i = 0; i < n; ++i)
-      top = std::max(top, label_px(i, float(options_.height), false));
+      top = std::max(top, label_px(i, float(options_.width), float(options_.height), false));
     cell.camera = make_camera(framed_box(cell), float(options_.width), float(options_.height), top);
     cells_.push_back(cell);
   } else {
@@ -320,7 +362,7 @@ Composer::Composer(std::vector<Track> tracks, ComposeOptions options)
       cell.bounds = swept_[size_t(i)].translated(offsets_[size_t(i)]);
       cell.camera =
           make_camera(framed_box(cell), float(cell.width), float(std::max(cell.height, 1)),
-                      label_px(i, float(cell.height), true));
+                      label_px(i, float(cell.width), float(cell.height), true));
       cells_.push_back(cell);
     }
   }
@@ -476,19 +518,19 @@ Scene Composer::at_time(double t, double orbit_turns, int frame_label) const {
         }
       }
       if (ov.labels && grid) {
-        float size = std::clamp(v.height / 18.0f, 13.0f, 24.0f);
+        float size = grid_label_size(float(v.height));
         float y = 8.0f;
         if (!tr.label.empty()) {
           Label l;
           l.text = tr.label;
           l.pixel = {10.0f, y};
-          l.size_px = size;
+          l.size_px = grid_title_size(tr, float(v.width), float(v.height));
           v.labels.push_back(l);
           y += size * 1.5f;
         }
-        for (const auto& note : tr.notes) {
+        for (std::string& note : grid_note_lines(tr, float(v.width), float(v.height))) {
           Label l;
-          l.text = note;
+          l.text = std::move(note);
           l.pixel = {10.0f, y};
           l.size_px = size * 0.8f;
           v.labels.push_back(l);

@@ -81,4 +81,28 @@ std::vector<float> keep_label_groups_inside(const std::vector<LabelBox>& boxes, 
   return dx;
 }
 
+std::vector<std::string> wrap_label_line(const std::string& text, float max_width,
+                                         const std::function<float(const std::string&)>& width_of) {
+  if (width_of(text) <= max_width) return {text};
+  std::vector<std::string> items;
+  for (size_t at = 0;;) {
+    size_t sep = text.find("  ", at);
+    std::string item = text.substr(at, sep == std::string::npos ? std::string::npos : sep - at);
+    if (!item.empty()) items.push_back(item);
+    if (sep == std::string::npos) break;
+    at = text.find_first_not_of(' ', sep);
+    if (at == std::string::npos) break;
+  }
+  if (items.size() < 2) return {text};
+  std::vector<std::string> lines{items[0]};
+  for (size_t i = 1; i < items.size(); ++i) {
+    std::string joined = lines.back() + "  " + items[i];
+    if (width_of(joined) <= max_width)
+      lines.back() = std::move(joined);
+    else
+      lines.push_back(items[i]);
+  }
+  return lines;
+}
+
 } // namespace tactile::render

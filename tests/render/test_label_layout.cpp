@@ -61,3 +61,18 @@ TEST_CASE("label groups past the view's edges slide into it", "[render]") {
   CHECK(dx[3] == Approx(104.0f)); // too wide: starts at the left margin
   CHECK(keep_label_groups_inside({}, 0, 800.0f, 4.0f).empty());
 }
+
+TEST_CASE("a corner line wider than its cell breaks at its double spaces", "[render]") {
+  auto width = [](const std::string& s) { return 10.0f * float(s.size()); }; // 10 px a character
+  const std::string line = "pen 0.0202  contact err 0.0827";                 // 30 characters
+  CHECK(wrap_label_line(line, 300.0f, width) == std::vector<std::string>{line});
+  CHECK(wrap_label_line(line, 200.0f, width) ==
+        std::vector<std::string>{"pen 0.0202", "contact err 0.0827"});
+  // Items are joined greedily while they fit; one wider than the room stays whole.
+  const std::string three = "a 1  b 2  c 3";
+  CHECK(wrap_label_line(three, 90.0f, width) == std::vector<std::string>{"a 1  b 2", "c 3"});
+  CHECK(wrap_label_line(three, 20.0f, width) == std::vector<std::string>{"a 1", "b 2", "c 3"});
+  CHECK(wrap_label_line("no-separator-here", 50.0f, width) ==
+        std::vector<std::string>{"no-separator-here"});
+  CHECK(wrap_label_line("x 1   y 2", 50.0f, width) == std::vector<std::string>{"x 1", "y 2"});
+}

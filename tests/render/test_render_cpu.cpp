@@ -176,6 +176,49 @@ TEST_CASE("grid layout: one labelled cell per track, tiling the frame", "[render
   }
 }
 
+TEST_CASE("grid cells narrower than their figure lines wrap them and frame the figure below",
+          "[render]") {
+  auto c = std::make_shared<Character>(test::make_box_character(2));
+  std::vector<Track> tracks;
+  for (int i = 0; i < 11; ++i) { // 6 columns of 213 px at 1280 x 720, as 2 targets x 5 methods
+    Track t = test::make_track(c, {}, i == 1 ? "male_base_mesh / network+eso" : "cell");
+    t.notes = {"pen 0.0202  contact err 0.0827", "foot acc 1.000  pos err 4.27e-15"};
+    tracks.push_back(t);
+  }
+  ComposeOptions o; // 1280 x 720
+  Composer narrow(tracks, o);
+  REQUIRE(narrow.layout() == Layout::Grid);
+  const Font font = Font::load_default();
+  const Scene s = narrow.frame(0);
+  REQUIRE(s.views.size() == 11);
+  REQUIRE(s.views[0].width < 250);
+  for (const View& v : s.views) {
+    REQUIRE(v.labels.size() == 5); // the title, then each figure on its own line
+    CHECK(v.labels[1].text == "pen 0.0202");
+    CHECK(v.labels[4].text == "pos err 4.27e-15");
+    for (const Label& l : v.labels) {
+      CHECK(l.pixel.x + font.text_width(l.text, l.size_px) <= float(v.width) - 4.0f);
+      if (&l != &v.labels.front()) CHECK(l.pixel.y > (&l - 1)->pixel.y);
+    }
+  }
+  CHECK(s.views[1].labels[0].size_px < s.views[0].labels[0].size_px); // the long title shrinks
+  // The camera leaves room for the five lines: the figure's top projects below the last one.
+  const Cell& cell = narrow.cells()[0];
+  const View& v = s.views[0];
+  glm::vec2 top;
+  REQUIRE(project_to_pixels(
+      v.view_projection(),
+      glm::vec3(cell.bounds.center().x, cell.bounds.max.y, cell.bounds.center().z), float(v.width),
+      float(v.height), top));
+  CHECK(top.y > v.labels.back().pixel.y + v.labels.back().size_px);
+  // Wide cells keep each line whole.
+  o.width = 3840;
+  o.height = 1440;
+  const Scene wide = Composer(tracks, o).frame(0);
+  CHECK(wide.views[0].labels.size() == 3);
+  CHECK(wide.views[0].labels[1].text == "pen 0.0202  contact err 0.0827");
+}
+
 TEST_CASE("composer refuses bad tracks", "[render]") {
   auto c = std::make_shared<Character>(test::make_box_character(2));
   CHECK_THROWS_AS(Composer({}, ComposeOptions{}), Error);
