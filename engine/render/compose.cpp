@@ -42,10 +42,11 @@ float grid_title_size(const Track& t, float cell_width, float cell_height) {
 }
 
 // A grid cell's figure lines, each broken at its double spaces where wider than the cell.
-std::vector<std::string> grid_note_lines(const Track& t, float cell_width, float cell_height) {
+std::vector<std::string> grid_note_lines(const std::vector<std::string>& notes, float cell_width,
+                                         float cell_height) {
   const float size = grid_label_size(cell_height) * 0.8f;
   std::vector<std::string> lines;
-  for (const std::string& note : t.notes)
+  for (const std::string& note : notes)
     for (std::string& l :
          wrap_label_line(note, corner_room(cell_width, size), [&](const std::string& s) {
            return measuring_font().text_width(s, size);
@@ -130,6 +131,32 @@ Vec3 skin_vertex(const Character& c, const std::vector<Mat4>& skinning, int v) {
   return out;
 }
 
+std::vector<float> display_scales(const std::vector<float>& heights) {
+  constexpr float lo = 0.5f, hi = 5.0f; // body sizes in metres (as the retargeter's solve range)
+  std::vector<float> inside;
+  for (float h : heights)
+    if (h >= lo && h <= hi) inside.push_back(h);
+  std::vector<float> k(heights.size(), 1.0f);
+  if (inside.empty()) return k;
+  std::sort(inside.begin(), inside.end());
+  const size_t m = inside.size() / 2;
+  const float median = inside.size() % 2 ? inside[m] : 0.5f * (inside[m - 1] + inside[m]);
+  for (size_t i = 0; i < heights.size(); ++i)
+    if (std::isfinite(heights[i]) && heights[i] > 0 && (heights[i] < lo || heights[i] > hi)) {
+      // A power of ten first (a file in centimetres or millimetres keeps its real size).
+      const float ten = std::pow(10.0f, std::round(std::log10(median / heights[i])));
+      k[i] = ten * heights[i] >= lo && ten * heights[i] <= hi ? ten : median / heights[i];
+    }
+  return k;
+}
+
+std::string display_scale_note(float scale, float height) {
+  if (scale == 1.0f) return "";
+  char buf[96];
+  std::snprintf(buf, sizeof buf, "drawn x%.3g, %.3g m tall", double(scale), double(height));
+  return buf;
+}
+
 std::array<int, 2> grid_shape(int n, int w, int h, float content_aspect) {
   n = std::max(n, 1);
   content_aspect = std::max(content_aspect, 0.05f);
@@ -173,11 +200,18 @@ Composer::Composer(std::vector<Track> tracks, ComposeOptions options)
   std::vector<Transform> local;
   std::vector<Mat4> world, skin;
   std::vector<Vec3> pos;
+  {
+    std::vector<float> heights;
+    for (const Track& t : tracks_)
+      heights.push_back(t.character->height());
+    scales_ = display_scales(heights);
+  }
   float max_h = 0;
   for (int i = 0; i < n; ++i) {
     const Track& t = tracks_[size_t(i)];
     const Character& c = *t.character;
     const Motion* m = t.motion.get();
+    const float scale = scales_[size_t(i)];
     int samples = m && m->frames > 1 ? std::min(24, m->frames) : 1;
     for (int k = 0; k < samples; ++k) {
       double time = samples > 1 ? m->duration() * k / double(samples - 1) : 0.0;
@@ -186,9 +220,9 @@ Composer::Composer(std::vector<Track> tracks, ComposeOptions options)
       skinning_matrices(c.skin, world, skin);
       skin_mesh(c.mesh, c.skin, skin, pos, nullptr);
       for (const Vec3& p : pos)
-        swept_[size_t(i)].extend(to_glm(p));
+        swept_[size_t(i)].extend(scale * to_glm(p));
     }
-    max_h = std::max(max_h, c.height());
+    max_h = std::max(max_h, scale * c.height());
   }
   typical_height_ = std::max(max_h, 1e-3f);
 
@@ -210,7 +244,7 @@ Composer::Composer(std::vector<Track> tracks, ComposeOptions options)
         skinning_matrices(c.skin, world, skin);
         Bounds b;
         for (int v = 0; v < c.mesh.vertex_count(); v += stride)
-          b.extend(to_glm(skin_vertex(c, skin, v)));
+          b.extend(scales_[size_t(i)] * to_glm(skin_vertex(c, skin, v)));
         instant[size_t(i)].push_back(b);
         heads_[size_t(i)].push_back({b.center().x, b.max.y, b.center().z});
       }
@@ -222,7 +256,7 @@ Composer::Composer(std::vector<Track> tracks, ComposeOptions options)
   for (int i = 0; i < n; ++i) {
     Vec3 lo, hi;
     tracks_[size_t(i)].character->mesh.bounds(lo, hi);
-    offsets_[size_t(i)].y = -lo.y();
+    offsets_[size_t(i)].y = -scales_[size_t(i)] * float(lo.y());
   }
   layout_ =
       options_.layout == Layout::Auto ? (n <= 4 ? Layout::Row : Layout::Grid) : options_.layout;
@@ -279,8 +313,8 @@ Composer::Composer(std::vector<Track> tracks, ComposeOptions options)
   auto label_px = [&](int track, float view_w, float view_h, bool in_grid) {
     if (!options_.overlays.labels) return 0.0f;
     const Track& t = tracks_[size_t(track)];
-    const int notes =
-        in_grid ? int(grid_note_lines(t, view_w, view_h).size()) : int(t.notes.size());
+    const std::vector<std::string> all = notes_of(track);
+    const int notes = in_grid ? int(grid_note_lines(all, view_w, view_h).size()) : int(all.size());
     int lines = (t.label.empty() ? 0 : 1) + notes;
     if (lines == 0) return 0.0f;
     float size = in_grid ? grid_label_size(view_h) : std::clamp(view_h / 32.0f, 13.0f, 24.0f);
@@ -372,6 +406,15 @@ Composer::Composer(std::vector<Track> tracks, ComposeOptions options)
     painters_.emplace_back(t.character->mesh, t.foot_vertices);
 }
 
+std::vector<std::string> Composer::notes_of(int track) const {
+  const Track& t = tracks_[size_t(track)];
+  const float k = scales_[size_t(track)];
+  if (k == 1.0f) return t.notes;
+  std::vector<std::string> notes{display_scale_note(k, t.character->height())};
+  notes.insert(notes.end(), t.notes.begin(), t.notes.end());
+  return notes;
+}
+
 void Composer::set_mesh_ids(const std::vector<int>& ids) {
   for (size_t i = 0; i < tracks_.size() && i < ids.size(); ++i)
     tracks_[i].mesh = ids[i];
@@ -440,7 +483,9 @@ Scene Composer::at_time(double t, double orbit_turns, int frame_label) const {
       const glm::vec3 off = offsets_[size_t(ti)];
       sample_pose(ch.skeleton, tr.motion.get(), t, local);
       forward_kinematics(ch.skeleton, local, world);
+      const float k = scales_[size_t(ti)];
       Mat4 place = Mat4::Identity();
+      place.block<3, 3>(0, 0) *= k;
       place.block<3, 1>(0, 3) = Vec3(off.x, off.y, off.z);
       for (auto& w : world)
         w = place * w;
@@ -467,7 +512,7 @@ Scene Composer::at_time(double t, double orbit_turns, int frame_label) const {
         lowest = glm::min(lowest, p);
       }
       centroid /= float(std::max<size_t>(world.size(), 1));
-      float h = std::max(ch.height(), 1e-3f);
+      float h = std::max(k * ch.height(), 1e-3f);
       float lift = std::clamp(lowest.y / (0.5f * h), 0.0f, 1.0f);
       v.ground.blobs.push_back({{centroid.x, centroid.z}, 0.28f * h, 0.32f * (1.0f - 0.7f * lift)});
       if (fo && ov.contacts)
@@ -501,7 +546,8 @@ Scene Composer::at_time(double t, double orbit_turns, int frame_label) const {
         float size = std::clamp(v.height / 32.0f, 13.0f, 24.0f);
         std::vector<std::string> lines;
         if (!tr.label.empty()) lines.push_back(tr.label);
-        lines.insert(lines.end(), tr.notes.begin(), tr.notes.end());
+        const std::vector<std::string> notes = notes_of(ti);
+        lines.insert(lines.end(), notes.begin(), notes.end());
         for (size_t k = 0; k < lines.size(); ++k) {
           Label l;
           l.text = lines[k];
@@ -528,7 +574,7 @@ Scene Composer::at_time(double t, double orbit_turns, int frame_label) const {
           v.labels.push_back(l);
           y += size * 1.5f;
         }
-        for (std::string& note : grid_note_lines(tr, float(v.width), float(v.height))) {
+        for (std::string& note : grid_note_lines(notes_of(ti), float(v.width), float(v.height))) {
           Label l;
           l.text = std::move(note);
           l.pixel = {10.0f, y};

@@ -72,6 +72,17 @@ void sample_pose(const Skeleton& s, const Motion* m, double t, std::vector<Trans
 /// Linear blend skinning of one vertex with skinning matrices (for line end points).
 Vec3 skin_vertex(const Character& c, const std::vector<Mat4>& skinning, int v);
 
+/// The size each track is drawn at, as a factor of its file's: 1 for every character of body
+/// size (0.5-5 units tall, metres), and for all when none is; a character outside that range
+/// beside one inside it (a file in centimetres, 180 units tall, next to one in metres) is drawn
+/// scaled by the power of ten nearest the median height of those inside (x0.01: 1.8 m), or to
+/// that median where the power of ten leaves the range, so both can be seen. Display only:
+/// figures, motion and output keep the file's units.
+std::vector<float> display_scales(const std::vector<float>& heights);
+
+/// The note a track drawn at scale k shows first ("drawn x0.01, 180 m tall"); "" for k = 1.
+std::string display_scale_note(float scale, float height);
+
 /// Grid shape for n cells in a w x h frame whose content has aspect `content_aspect`
 /// (width/height of one figure): returns {columns, rows} maximising the figure size.
 std::array<int, 2> grid_shape(int n, int w, int h, float content_aspect);
@@ -105,12 +116,18 @@ public:
   OrbitCamera camera_at(int c, double t) const;
   /// Placement offset of track i (added to its world positions).
   glm::vec3 offset(int track) const { return offsets_[size_t(track)]; }
-  /// Bounds of track i swept over its motion, in its own coordinates (before placement).
+  /// Bounds of track i swept over its motion, in its own coordinates at its display scale
+  /// (before placement).
   const Bounds& swept_bounds(int track) const { return swept_[size_t(track)]; }
+  /// The factor track i is drawn at (display_scales).
+  float display_scale(int track) const { return scales_[size_t(track)]; }
   Layout layout() const { return layout_; }
   const ComposeOptions& options() const { return options_; }
 
 private:
+  /// Track i's notes, display_scale_note first when it is drawn scaled.
+  std::vector<std::string> notes_of(int track) const;
+
   std::vector<Track> tracks_;
   ComposeOptions options_;
   Layout layout_ = Layout::Row;
@@ -119,6 +136,7 @@ private:
   std::vector<double> follow_times_;          ///< sample times of the follow paths
   std::vector<std::vector<glm::vec3>> heads_; ///< follow: per track, top centre per sample
   std::vector<glm::vec3> offsets_;
+  std::vector<float> scales_; ///< display_scales of the tracks' heights
   std::vector<Cell> cells_;
   std::vector<OverlayPainter> painters_;
   float typical_height_ = 1.0f;

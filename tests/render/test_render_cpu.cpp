@@ -219,6 +219,52 @@ TEST_CASE("grid cells narrower than their figure lines wrap them and frame the f
   CHECK(wide.views[0].labels[1].text == "pen 0.0202  contact err 0.0827");
 }
 
+TEST_CASE("display scales: a character in other units is drawn at body size", "[render]") {
+  auto near = [](const std::vector<float>& a, const std::vector<float>& b) {
+    REQUIRE(a.size() == b.size());
+    for (size_t i = 0; i < a.size(); ++i)
+      CHECK(a[i] == Approx(b[i]).epsilon(1e-5));
+  };
+  near(display_scales({1.75f, 1.2f, 2.4f}), {1, 1, 1}); // body sizes keep their proportions
+  near(display_scales({1.75f, 180.0f}), {1, 0.01f});    // centimetres
+  near(display_scales({1.75f, 1.2f, 1750.0f}), {1, 1, 0.001f});
+  near(display_scales({1.75f, 0.018f}), {1, 100});
+  near(display_scales({180.0f, 170.0f}), {1, 1});         // all in other units: as they are
+  near(display_scales({4.9f, 0.15f}), {1, 4.9f / 0.15f}); // x100 would be 15 m: the median
+  near(display_scales({}), {});
+  CHECK(display_scale_note(1.0f, 1.8f).empty());
+  CHECK(display_scale_note(0.01f, 180.0f) == "drawn x0.01, 180 m tall");
+
+  // A box and its copy 100 times larger side by side: both drawn 1.6 m tall.
+  auto box = std::make_shared<Character>(test::make_box_character(2));
+  auto big = std::make_shared<Character>(*box);
+  for (Vec3& p : big->mesh.positions)
+    p *= 100.0f;
+  for (Transform& r : big->skeleton.rest)
+    r.translation *= 100.0f;
+  big->skin.inverse_bind.clear();
+  for (const auto& wm : big->skeleton.rest_world())
+    big->skin.inverse_bind.push_back(wm.inverse());
+  ComposeOptions o;
+  o.layout = Layout::Row;
+  Composer comp({test::make_track(box, {}, "box"), test::make_track(big, {}, "big")}, o);
+  CHECK(comp.display_scale(0) == 1.0f);
+  CHECK(comp.display_scale(1) == Approx(0.01f));
+  CHECK(comp.swept_bounds(1).size().y == Approx(1.6f).epsilon(1e-3));
+  const Scene s = comp.frame(0);
+  REQUIRE(s.views.size() == 1);
+  REQUIRE(s.views[0].instances.size() == 2);
+  // The drawn vertices: the big box's top corner at 1.6 m over the floor.
+  const Mat4& skin = s.views[0].instances[1].skinning[0];
+  const Vec3 top = (skin * Vec4(25.0f, 160.0f, 15.0f, 1.0f)).head<3>();
+  CHECK(top.y() == Approx(1.6f).epsilon(1e-3));
+  std::vector<std::string> texts;
+  for (const Label& l : s.views[0].labels)
+    texts.push_back(l.text);
+  CHECK(std::count(texts.begin(), texts.end(), "drawn x0.01, 160 m tall") == 1);
+  CHECK(comp.tracks()[1].notes.empty()); // the note is drawn, not added to the track
+}
+
 TEST_CASE("composer refuses bad tracks", "[render]") {
   auto c = std::make_shared<Character>(test::make_box_character(2));
   CHECK_THROWS_AS(Composer({}, ComposeOptions{}), Error);
