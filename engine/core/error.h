@@ -2,6 +2,7 @@
 // problem. Library code throws it; the CLI and the viewer catch it and show what() to the user.
 #pragma once
 
+#include <cstdio>
 #include <stdexcept>
 #include <string>
 
@@ -18,5 +19,12 @@ public:
 private:
   std::string file_;
 };
+
+/// A length in metres for a message, in millimetres with one decimal ("38.0 mm").
+inline std::string millimetres(double metres) {
+  char buf[48];
+  std::snprintf(buf, sizeof buf, "%.1f mm", metres * 1000.0);
+  return buf;
+}
 
 } // namespace tactile

@@ -266,7 +266,7 @@ std::vector<ContactEntry> Author::contact(const Pose& p, Side s, const std::vect
   if (cands.empty())
     throw Error(character().source_path,
                 "could not place the " + character().skeleton.names[h.joint] +
-                    " contact (no vertex pair within " + std::to_string(touch * 1000) + " mm)");
+                    " contact (no vertex pair within " + millimetres(touch) + ")");
   std::vector<ContactEntry> out;
   for (const auto& c : cands) {
     const std::string other = character().skeleton.names[query_.group(c.b)];

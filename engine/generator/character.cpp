@@ -50,7 +50,7 @@ Character build_character(const BodyPlan& plan, const CharacterOptions& opt, boo
     if (t.is_closed_sphere()) break;
     if (attempts >= 4)
       throw Error("make-character: the body surface is not one closed genus-0 surface at grid " +
-                  std::to_string(h) + " m (" + t.summary() +
+                  millimetres(h) + " (" + t.summary() +
                   "); body parts probably touch: try less extreme girths");
     h *= 0.75f;
   }

@@ -85,7 +85,7 @@ void check_depth(const Author& a, const Pose& p, const char* what) {
     if (d > 0.004f * a.scale())
       throw Error(a.character().source_path, std::string("could not place the ") + what +
                                                  " contact: a hand sinks " +
-                                                 std::to_string(d * 1000) + " mm into the body");
+                                                 millimetres(d) + " into the body");
   }
 }
 
