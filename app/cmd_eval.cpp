@@ -159,7 +159,7 @@ int run(int argc, char** argv) {
         r.settings = settings[m];
         r.frames_per_second = NAN;
         if (options.reference) {
-          r.metrics = rt.evaluate(gt, settings[m], &gt, progress);
+          r.metrics = rt.evaluate(gt, &gt, progress);
         } else {
           Metrics& x = r.metrics; // no ground truth: nothing to score
           x.penetration = x.contact_error = x.foot_accuracy = x.position_error =

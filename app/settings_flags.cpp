@@ -15,7 +15,10 @@ void SettingsFlags::declare(ArgParser& p, bool with_method) {
       .option("--gamma", "X", "weight of the foot-contact term E_foot", &gamma)
       .option("--omega", "X", "weight of the end-effector term E_ee", &omega)
       .option("--rho", "X", "weight of the joint rotations in E_weak", &rho)
-      .option("--sigma", "X", "cone distance field parameter of E_int", &sigma)
+      .option("--sigma", "X",
+              "cone distance field parameter of E_int (the energy's; the penetration figure is "
+              "always measured at 0.5, as `tactile metrics` does by default)",
+              &sigma)
       .option("--root-pull", "K",
               "0..1: E_weak's root velocity target pulled back to the copy's root path "
               "(default 1; 0 = the paper's term)",
@@ -26,7 +29,10 @@ void SettingsFlags::declare(ArgParser& p, bool with_method) {
               "E_weak's rotation weight on the spine, neck and head as a multiple of "
               "rho (default 10; the paper's: 1)",
               &torso_weight)
-      .option("--geodesic", "on|off", "geodesic weights of Eq. 5 in E_int", &geodesic)
+      .option("--geodesic", "on|off",
+              "geodesic weights of Eq. 5 in E_int (the energy's; the penetration figure always "
+              "weighs pairs geodesically)",
+              &geodesic)
       .option("--foot-anchor", "on|off",
               "E_foot measures a planted foot's displacement from where it was planted (on, "
               "default) or from the previous frame (off: the paper's Eq. 6)",

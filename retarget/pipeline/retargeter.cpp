@@ -164,7 +164,7 @@ RetargetResult Retargeter::run(const RetargetSettings& settings, const ProgressF
   }
   if (options.metrics && I.target.has_mesh() && first == 0 && last == n) {
     report_progress(progress, 0.85, "metrics");
-    r.metrics = evaluate(out, settings, options.reference, [&](double f, const std::string& s) {
+    r.metrics = evaluate(out, options.reference, [&](double f, const std::string& s) {
       return !progress || progress(0.85 + 0.15 * f, s);
     });
     r.has_metrics = true;
@@ -176,8 +176,8 @@ RetargetResult Retargeter::run(const RetargetSettings& settings, const ProgressF
   return r;
 }
 
-Metrics Retargeter::evaluate(const Motion& result, const RetargetSettings& settings,
-                             const Motion* reference, const ProgressFn& progress) const {
+Metrics Retargeter::evaluate(const Motion& result, const Motion* reference,
+                             const ProgressFn& progress) const {
   const Impl& I = *impl_;
   if (!I.target.has_mesh()) throw Error(I.target.source_path, "metrics need a target mesh");
   MetricsCase mc;
@@ -191,11 +191,7 @@ Metrics Retargeter::evaluate(const Motion& result, const RetargetSettings& setti
   mc.correspondence = I.correspondence.empty() ? nullptr : &I.correspondence;
   mc.reach = I.correspondence.empty() ? nullptr : &I.reach;
   mc.reference = reference;
-  MetricsSettings ms;
-  ms.sigma = settings.weights.sigma;
-  ms.geodesic = settings.weights.geodesic;
-  ms.geodesic_strength = float(settings.weights.geodesic_strength);
-  return compute_metrics(mc, ms, progress);
+  return compute_metrics(mc, MetricsSettings{}, progress);
 }
 
 CanonPose Retargeter::solve_frame(const RetargetSettings& settings, int frame,

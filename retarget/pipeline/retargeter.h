@@ -79,11 +79,13 @@ public:
                      const RunOptions& options = {});
 
   /// The metrics of a motion on the target's skeleton (the source motion's frames and rate),
-  /// as run() scores its result: the sigma and geodesic weights of `settings`, the position
-  /// error against `reference` when given (else against copy). E.g. a ground truth's own
-  /// figures (`tactile eval --methods reference`). Needs a target mesh.
-  Metrics evaluate(const Motion& result, const RetargetSettings& settings,
-                   const Motion* reference = nullptr, const ProgressFn& progress = {}) const;
+  /// as run() scores its result: at the metrics' own settings (MetricsSettings: sigma 0.5,
+  /// geodesic weights on), whatever the energy's sigma and geodesic weighting, so figures of
+  /// runs at different weights compare (`tactile metrics --sigma --geodesic` measures
+  /// at others); the position error against `reference` when given (else against copy). E.g. a
+  /// ground truth's own figures (`tactile eval --methods reference`). Needs a target mesh.
+  Metrics evaluate(const Motion& result, const Motion* reference = nullptr,
+                   const ProgressFn& progress = {}) const;
 
   /// Re-solves one frame for the viewer's "live" mode: the result's pose at `frame` computed
   /// with `settings`, warm-started from `previous` (the result's frame - 1) when the method is

@@ -168,6 +168,30 @@ TEST_CASE("optimize pulls hands out of a bulkier body that copy pushes them into
   CHECK(rb.metrics.penetration < 0.6 * rc.metrics.penetration);
 }
 
+TEST_CASE("the figures are measured the same whatever the energy's sigma and geodesic weights",
+          "[pipeline]") {
+  // `copy` does not use the energy: its figures must not move with E_int's settings (they did:
+  // --geodesic off scored a copy 5x more penetrating, as if the measure were the knob).
+  const Character& slim = generated("slim");
+  const Character& bulky = generated("bulky");
+  Motion m = arms_down(slim, 6, 80);
+  Retargeter rt(slim, m, bulky);
+  const RetargetResult base = rt.run(RetargetSettings{});
+  REQUIRE(base.metrics.penetration > 0);
+  RetargetSettings other;
+  other.weights.geodesic = false;
+  other.weights.sigma = 0.25;
+  const RetargetResult r = rt.run(other);
+  CHECK(r.metrics.penetration == base.metrics.penetration);
+  CHECK(r.metrics.penetration_rate == base.metrics.penetration_rate);
+  CHECK(r.metrics.foot_accuracy == base.metrics.foot_accuracy);
+  // The energy itself does use them: optimize moves differently.
+  other.method = Method::Optimize;
+  RetargetSettings opt;
+  opt.method = Method::Optimize;
+  CHECK(rt.run(other).metrics.penetration != rt.run(opt).metrics.penetration);
+}
+
 TEST_CASE("solve_frame re-solves one frame like the run", "[pipeline]") {
   const Character& c = generated("average");
   Motion m = arms_down(c, 5, 30);
