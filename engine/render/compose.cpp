@@ -189,11 +189,12 @@ Composer::Composer(std::vector<Track> tracks, ComposeOptions options)
         throw Error(file_of(c), "motion '" + t.motion->name + "' has " +
                                     std::to_string(t.motion->joints) + " joints, the skeleton " +
                                     std::to_string(c.skeleton.size()));
-      duration = std::max(duration, double(t.motion->duration()));
+      if (t.motion->frames > 1) // in double: 138 / 30.0f * 30 is 137.99999
+        duration = std::max(duration, double(t.motion->frames - 1) / double(t.motion->fps));
     }
   }
   frames_ = options_.frames > 0 ? options_.frames
-                                : std::max(1, int(std::floor(duration * options_.fps + 1e-6)) + 1);
+                                : std::max(1, int(std::floor(duration * options_.fps + 1e-3)) + 1);
 
   // Bounds swept over each motion (up to 24 sampled poses, CPU skinning).
   swept_.resize(size_t(n));

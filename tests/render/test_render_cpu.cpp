@@ -265,6 +265,22 @@ TEST_CASE("display scales: a character in other units is drawn at body size", "[
   CHECK(comp.tracks()[1].notes.empty()); // the note is drawn, not added to the track
 }
 
+TEST_CASE("a render shows every frame of the clip", "[render]") {
+  // 139 frames at 30 fps are 4.6 s: 138 / 30.0f * 30 is 137.99999 in float, which dropped the
+  // last frame; 115 at 30 too. At 60 fps the same clip takes 277 frames.
+  auto c = std::make_shared<Character>(test::make_box_character(2));
+  for (int frames : {2, 115, 118, 139, 301}) {
+    auto m = std::make_shared<Motion>(Motion::rest_pose(c->skeleton, frames, 30));
+    ComposeOptions o;
+    CHECK(Composer({test::make_track(c, m)}, o).frame_count() == frames);
+    o.fps = 60;
+    CHECK(Composer({test::make_track(c, m)}, o).frame_count() == 2 * frames - 1);
+  }
+  auto m24 = std::make_shared<Motion>(Motion::rest_pose(c->skeleton, 76, 24)); // 3.125 s
+  ComposeOptions o;
+  CHECK(Composer({test::make_track(c, m24)}, o).frame_count() == 94);
+}
+
 TEST_CASE("composer refuses bad tracks", "[render]") {
   auto c = std::make_shared<Character>(test::make_box_character(2));
   CHECK_THROWS_AS(Composer({}, ComposeOptions{}), Error);
