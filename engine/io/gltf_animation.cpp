@@ -28,7 +28,9 @@ struct Track {
   std::vector<double> values;
 };
 
-constexpr float kCommonRates[] = {24, 25, 30, 50, 60, 120};
+// Rates a clip's keys are recognised at (detect_fps), and the rates sparse keys are sampled at.
+constexpr float kCommonRates[] = {10, 12, 15, 20, 24, 25, 30, 48, 50, 60, 90, 100, 120};
+constexpr float kSamplingRates[] = {24, 25, 30, 50, 60, 120};
 
 /// Value number `k` of element kind `slot` (0 in-tangent, 1 value, 2 out-tangent for cubic).
 Eigen::Vector4d element(const Track& t, size_t k, int slot) {
@@ -71,17 +73,13 @@ float detect_fps(const std::vector<double>& key_times) {
   if (key_times.empty()) return 30.0f;
   const auto [lo, hi] = std::minmax_element(key_times.begin(), key_times.end());
   if (*hi - *lo < 1e-6) return 30.0f; // a single pose: no spacing to detect
-  for (float r : kCommonRates) {
-    bool on_grid = true;
+  auto on_grid = [&](float r) {
     for (double t : key_times) {
       double f = t * r;
-      if (std::abs(f - std::round(f)) > 0.02) {
-        on_grid = false;
-        break;
-      }
+      if (std::abs(f - std::round(f)) > 0.02) return false;
     }
-    if (on_grid) return r;
-  }
+    return true;
+  };
   std::vector<double> ts = key_times;
   std::sort(ts.begin(), ts.end());
   std::vector<double> dts;
@@ -90,7 +88,16 @@ float detect_fps(const std::vector<double>& key_times) {
   if (dts.empty()) return 30.0f;
   std::nth_element(dts.begin(), dts.begin() + dts.size() / 2, dts.end());
   const double raw = 1.0 / dts[dts.size() / 2];
+  // Keys baked at a rate (every frame keyed, as exporters and our writer do): that rate, even a
+  // low one (a clip written at 15 fps lies on the 30 fps grid too, and read at 30 it doubled its
+  // frame count).
   for (float r : kCommonRates)
+    if (std::abs(raw - r) <= 0.03 * r && on_grid(r)) return r;
+  // Sparse keys (an animator's keys seconds apart) or off any grid: sampled at the first
+  // film/video rate whose grid holds them, else near the spacing, else 30.
+  for (float r : kSamplingRates)
+    if (on_grid(r)) return r;
+  for (float r : kSamplingRates)
     if (std::abs(raw - r) <= 0.03 * r) return r;
   return raw > 120 ? 120.0f : 30.0f;
 }

@@ -84,10 +84,12 @@ void build_mesh(const Context& ctx, const NodeGraph& graph, const SkeletonBuild&
 std::vector<Motion> read_animations(const Context& ctx, const NodeGraph& graph,
                                     const std::vector<int>& joint_nodes);
 
-/// Frame rate for a set of key times (seconds): the smallest common rate (24, 25, 30, 50, 60,
-/// 120) on whose frame grid every key lies (within 2% of a frame), else the common rate within
-/// 3% of 1/median spacing, else 120 when keys are denser than 120/s, else 30. A single pose
-/// (all keys at one time) gets 30.
+/// Frame rate for a set of key times (seconds): the rate the keys were baked at when 1/median
+/// spacing is within 3% of a common rate (10, 12, 15, 20, 24, 25, 30, 48, 50, 60, 90, 100, 120)
+/// on whose frame grid every key lies (within 2% of a frame); for sparser keys the first of 24,
+/// 25, 30, 50, 60, 120 whose grid holds them, else the one of those within 3% of the spacing,
+/// else 120 when keys are denser than 120/s, else 30. A single pose (all keys at one time) gets
+/// 30.
 float detect_fps(const std::vector<double>& key_times);
 
 } // namespace tactile::gltf

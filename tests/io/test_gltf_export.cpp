@@ -149,6 +149,24 @@ TEST_CASE("export -> import round trip of a synthetic character keeps everything
   CHECK(ref.doc["animations"][0]["samplers"][0]["interpolation"] == "LINEAR");
 }
 
+TEST_CASE("clips written at any common rate read back at it, frame for frame", "[io]") {
+  // A clip at 15 fps lies on the 30 fps grid too: it read back as 30 fps with twice the frames
+  // (`retarget --fps 15` then `info`: 139 frames @ 30 instead of 70 @ 15).
+  TempDir dir;
+  Character c = synthetic_character();
+  for (float fps : {10.0f, 12.0f, 15.0f, 20.0f, 24.0f, 30.0f, 48.0f, 60.0f}) {
+    INFO("fps " << fps);
+    Asset in;
+    in.character = c;
+    Motion m = synthetic_clip(c.skeleton);
+    m.fps = fps;
+    in.clips = {m};
+    const std::string path = dir.file("rate.glb");
+    save_glb(path, c, in.clips);
+    check_same_motion(in, load_gltf(path), 1e-5f);
+  }
+}
+
 TEST_CASE("a motion without scale tracks keeps a scaled rest on export", "[io]") {
   // Motion::scales empty means scale 1 everywhere; the root's rest scale 0.01 must not leak.
   TempDir dir;

@@ -477,6 +477,15 @@ TEST_CASE("frame rates are detected from key spacing", "[io]") {
   CHECK(gltf::detect_fps(grid(120, 100)) == 120.0f);
   CHECK(gltf::detect_fps(grid(240, 100)) == 120.0f);
   CHECK(gltf::detect_fps(grid(29.97, 100)) == 30.0f); // close to 30, off the grid
+  // Keys baked at a low rate are on a higher rate's grid too: the spacing decides.
+  CHECK(gltf::detect_fps(grid(15, 70)) == 15.0f);
+  CHECK(gltf::detect_fps(grid(12, 56)) == 12.0f);
+  CHECK(gltf::detect_fps(grid(20, 93)) == 20.0f);
+  CHECK(gltf::detect_fps(grid(48, 93)) == 48.0f);
+  CHECK(gltf::detect_fps(grid(10, 5)) == 10.0f);
+  // An animator's sparse keys: sampled at a film rate whose grid holds them.
+  CHECK(gltf::detect_fps({0.0, 0.5, 1.0, 2.0}) == 24.0f);
+  CHECK(gltf::detect_fps({0.0, 0.2, 1.4, 3.0}) == 25.0f);
   CHECK(gltf::detect_fps({0.0, 0.013, 0.031, 0.05}) == 30.0f);
   CHECK(gltf::detect_fps({0.0}) == 30.0f);
   CHECK(gltf::detect_fps({}) == 30.0f);
