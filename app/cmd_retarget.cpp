@@ -19,8 +19,12 @@ nlohmann::json report_json(const LoadedInputs& in, const std::string& source,
   j["source"] = source;
   j["motion"] = in.motion_label;
   j["target"] = target;
-  j["frames"] = r.poses.size();
+  // The written motion's frames and rate; the solve, its figures and per_frame are at the
+  // source's rate (--fps resamples the output only).
+  j["frames"] = r.motion.frames;
   j["fps"] = r.motion.fps;
+  j["solved_frames"] = r.poses.size();
+  j["solved_fps"] = rt.source_motion().fps;
   j["settings"] = settings_to_json(r.settings);
   j["seconds"] = r.seconds;
   j["frames_per_second"] = r.frames_per_second;

@@ -49,7 +49,10 @@ void SettingsFlags::declare(ArgParser& p, bool with_method) {
               "E_int's colliding pairs re-detected every N optimiser iterations / ESO steps "
               "(0: the method's default, 10)",
               &redetect)
-      .option("--fps", "F", "output frame rate (default: the source's)", &fps)
+      .option("--fps", "F",
+              "output frame rate (default: the source's); the solve and its figures are at the "
+              "source's rate, the output resampled",
+              &fps)
       .option("--weights", "FILE", "trained network weights (default: bundled)", &weights);
 }
 

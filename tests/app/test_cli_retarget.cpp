@@ -87,6 +87,29 @@ TEST_CASE("retarget writes the target motion and a report with the metric keys",
   CHECK(i["clips"][0]["frames"].get<int>() == frames);
 }
 
+TEST_CASE("retarget --fps resamples the written clip; the report says both rates", "[app]") {
+  REQUIRE_SHARED_DATA();
+  TempDir dir;
+  const std::string out = dir.file("run15.glb"), report = dir.file("run15.json");
+  std::string log;
+  REQUIRE(
+      run_command(tactile_cmd(retarget_args("copy", out) + " --fps 15 --report '" + report + "'"),
+                  &log) == 0);
+  const auto j = read_json(report);
+  const int solved = j["solved_frames"].get<int>();
+  const double solved_fps = j["solved_fps"].get<double>();
+  REQUIRE(solved_fps > 15);
+  CHECK(j["per_frame"].size() == size_t(solved));
+  CHECK(j["fps"].get<double>() == 15.0);
+  const int frames = j["frames"].get<int>();
+  CHECK(std::abs(frames - 1 - (solved - 1) * 15.0 / solved_fps) < 1.0);
+  std::string info;
+  REQUIRE(run_command(tactile_cmd("info --json '" + out + "' 2>/dev/null"), &info) == 0);
+  const auto i = nlohmann::json::parse(info);
+  CHECK(i["clips"][0]["frames"].get<int>() == frames);
+  CHECK(i["clips"][0]["fps"].get<double>() == 15.0);
+}
+
 TEST_CASE("retarget with optimize writes a BVH", "[app]") {
   REQUIRE_SHARED_DATA();
   TempDir dir;
