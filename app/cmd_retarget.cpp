@@ -104,7 +104,7 @@ int run(int argc, char** argv) {
     char contact[32] = "n/a (no contact frames)";
     if (std::isfinite(r.metrics.contact_error))
       std::snprintf(contact, sizeof contact, "%.5f", r.metrics.contact_error);
-    std::printf("penetration %.5f  contact_error %s  foot_accuracy %.3f  position_error %.5f  "
+    std::printf("penetration %.5f  contact_error %s  foot_accuracy %.3f  position_error %.4g  "
                 "penetration_rate %.4f\n",
                 r.metrics.penetration, contact, r.metrics.foot_accuracy, r.metrics.position_error,
                 r.metrics.penetration_rate);

@@ -137,7 +137,7 @@ std::string metrics_table(const std::vector<MethodResult>& results) {
   if (results.empty()) return {};
   std::string t;
   char line[256];
-  std::snprintf(line, sizeof line, "%-22s %-12s %11s %13s %9s %11s %9s %8s\n", "target", "method",
+  std::snprintf(line, sizeof line, "%-22s %-12s %11s %13s %9s %12s %9s %8s\n", "target", "method",
                 "penetration", "contact_err", "foot_acc", "position_err", "pen_rate", "seconds");
   t += line;
   for (const auto& r : results) {
@@ -146,9 +146,13 @@ std::string metrics_table(const std::vector<MethodResult>& results) {
                     "(no metrics: they need the whole clip, drop --frames)");
     } else {
       const Metrics& m = r.metrics;
-      std::snprintf(line, sizeof line, "%-22s %-12s %11.5f %13.5f %9.3f %11.5f %9.4f %8.1f\n",
-                    r.target.c_str(), r.method.c_str(), m.penetration, m.contact_error,
-                    m.foot_accuracy, m.position_error, m.penetration_rate, r.seconds);
+      // No contact frame: no contact error ("-", as `tactile metrics` and `eval` print it).
+      char contact[32] = "-";
+      if (std::isfinite(m.contact_error))
+        std::snprintf(contact, sizeof contact, "%.5f", m.contact_error);
+      std::snprintf(line, sizeof line, "%-22s %-12s %11.5f %13s %9.3f %12.4g %9.4f %8.1f\n",
+                    r.target.c_str(), r.method.c_str(), m.penetration, contact, m.foot_accuracy,
+                    m.position_error, m.penetration_rate, r.seconds);
     }
     t += line;
   }
