@@ -61,7 +61,10 @@ int run(int argc, char** argv) {
       .option("--target-map", "MAP.json", "humanoid map override for the target", &map_target)
       .flag("--brief", "no per-frame lines, only the summary", &brief)
       .flag("--quiet", "no progress bar", &quiet);
+  double bvh_scale_flag = 0;
+  declare_bvh_scale(p, &bvh_scale_flag);
   if (!p.parse(argc, argv)) return 0;
+  const float bvh_scale = checked_bvh_scale(bvh_scale_flag);
   if (source.empty()) throw UsageError("--source is required");
   ContactSettings settings;
   if (gap == "surface")
@@ -73,7 +76,7 @@ int run(int argc, char** argv) {
   if (!json_out.empty()) check_writable(json_out);
 
   std::vector<std::string> warnings;
-  Asset src = load_asset_noting(source, warnings);
+  Asset src = load_asset_noting(source, warnings, bvh_scale);
   // A skeleton-only source (a BVH) has foot contacts but no surface for self-contacts.
   const bool has_mesh = src.character.has_mesh();
   const std::string skin_it =
@@ -86,7 +89,7 @@ int run(int argc, char** argv) {
   Motion m;
   std::string label;
   if (!motion.empty()) {
-    Asset ma = load_asset_noting(motion, warnings);
+    Asset ma = load_asset_noting(motion, warnings, bvh_scale);
     const Motion& c = select_clip(ma, clip);
     m = bind_motion(src.character.skeleton, ma.character.skeleton, c, motion);
     label = motion + (c.name.empty() ? "" : " [" + c.name + "]");
@@ -103,7 +106,7 @@ int run(int argc, char** argv) {
   m = read_without_collapsed_scales(src.character.skeleton, m, motion.empty() ? source : motion,
                                     warnings);
   std::optional<Asset> tgt;
-  if (!target.empty()) tgt = load_asset_noting(target, warnings);
+  if (!target.empty()) tgt = load_asset_noting(target, warnings, bvh_scale);
   print_warnings(warnings); // before the target's checks: a skipped mesh is explained first
   if (tgt) {
     if (!tgt->character.has_mesh()) throw Error(target, "target needs a mesh");

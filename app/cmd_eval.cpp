@@ -135,7 +135,7 @@ int run(int argc, char** argv) {
   const double per_case = 1.0 / cases.size();
   for (size_t c = 0; c < cases.size(); ++c) {
     const Case& k = cases[c];
-    LoadedInputs in = load_inputs(k.source, k.motion, k.clip, k.target);
+    LoadedInputs in = load_inputs(k.source, k.motion, k.clip, k.target, sf.bvh_scale_checked());
     Motion gt;
     RunOptions options;
     if (!k.reference.empty()) {

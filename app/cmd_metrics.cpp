@@ -50,7 +50,10 @@ int run(int argc, char** argv) {
       .option("--map", "MAP.json", "humanoid map override for the source", &map_source)
       .option("--target-map", "MAP.json", "humanoid map override for the target", &map_target)
       .flag("--quiet", "no progress bar", &quiet);
+  double bvh_scale_flag = 0;
+  declare_bvh_scale(p, &bvh_scale_flag);
   if (!p.parse(argc, argv)) return 0;
+  const float bvh_scale = checked_bvh_scale(bvh_scale_flag);
   if (source.empty()) throw UsageError("--source is required");
   if (target.empty()) throw UsageError("--target is required");
   if (result.empty()) throw UsageError("--result is required");
@@ -59,7 +62,7 @@ int run(int argc, char** argv) {
   if (!json_out.empty()) check_writable(json_out);
 
   std::vector<std::string> warnings;
-  Asset src = load_asset_noting(source, warnings);
+  Asset src = load_asset_noting(source, warnings, bvh_scale);
   src.character.source_path = source;
   if (!src.character.has_mesh())
     warnings.push_back(source +
@@ -68,7 +71,7 @@ int run(int argc, char** argv) {
                        source + "`)");
   Motion sm;
   if (!motion.empty()) {
-    Asset ma = load_asset_noting(motion, warnings);
+    Asset ma = load_asset_noting(motion, warnings, bvh_scale);
     sm = bind_motion(src.character.skeleton, ma.character.skeleton, select_clip(ma, clip), motion);
   } else {
     if (src.clips.empty()) throw Error(source, "has no animation: give the motion with --motion M");
@@ -76,7 +79,7 @@ int run(int argc, char** argv) {
   }
   sm = read_without_collapsed_scales(src.character.skeleton, sm, motion.empty() ? source : motion,
                                      warnings);
-  Asset tgt = load_asset_noting(target, warnings);
+  Asset tgt = load_asset_noting(target, warnings, bvh_scale);
   print_warnings(warnings);
   tgt.character.source_path = target;
   if (!tgt.character.has_mesh()) throw Error(target, "target needs a mesh");

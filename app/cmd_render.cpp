@@ -136,12 +136,13 @@ int run(int argc, char** argv) {
   render::check_output(rs.output, width, height);
 
   if (source.empty() || targets.empty()) default_inputs(source, clip, targets);
-  LoadedInputs in = load_inputs(source, motion, clip, targets.front());
+  LoadedInputs in = load_inputs(source, motion, clip, targets.front(), sf.bvh_scale_checked());
   std::vector<app::RenderTarget> tg;
   tg.push_back(
       {std::make_shared<Character>(std::move(in.target.character)), stem_of(targets.front())});
   for (size_t i = 1; i < targets.size(); ++i)
-    tg.push_back({std::make_shared<Character>(load_asset_noting(targets[i], in.warnings).character),
+    tg.push_back({std::make_shared<Character>(
+                      load_asset_noting(targets[i], in.warnings, sf.bvh_scale_checked()).character),
                   stem_of(targets[i])});
   print_warnings(in.warnings);
   auto src = std::make_shared<Character>(std::move(in.source.character));

@@ -78,7 +78,7 @@ int run(int argc, char** argv) {
   check_writable(out);
   if (!report.empty()) check_writable(report);
 
-  LoadedInputs in = load_inputs(source, motion, clip, target);
+  LoadedInputs in = load_inputs(source, motion, clip, target, sf.bvh_scale_checked());
   print_warnings(in.warnings);
   Motion gt;
   RunOptions options;

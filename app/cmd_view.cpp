@@ -78,7 +78,7 @@ viewer::LoadedInputs load_for_viewer(viewer::OpenRequest r) {
   if (r.source.empty()) bundled_defaults(r);
   if (r.targets.empty())
     throw Error("no target to retarget onto: add one (--target, or drop a file)");
-  LoadedInputs in = load_inputs(r.source, r.motion, r.clip, r.targets.front());
+  LoadedInputs in = load_inputs(r.source, r.motion, r.clip, r.targets.front(), r.bvh_scale);
   viewer::LoadedInputs out;
   out.resolved = r;
   out.warnings = in.warnings; // source, motion and first target
@@ -88,7 +88,7 @@ viewer::LoadedInputs load_for_viewer(viewer::OpenRequest r) {
   out.targets.push_back(std::make_shared<Character>(std::move(in.target.character)));
   out.target_labels.push_back(stem_of(r.targets.front()));
   for (size_t i = 1; i < r.targets.size(); ++i) {
-    Asset a = load_asset_noting(r.targets[i], out.warnings);
+    Asset a = load_asset_noting(r.targets[i], out.warnings, r.bvh_scale);
     out.targets.push_back(std::make_shared<Character>(std::move(a.character)));
     out.target_labels.push_back(stem_of(r.targets[i]));
   }
@@ -200,6 +200,7 @@ int run(int argc, char** argv) {
             &defaults);
   sf.declare(p, true);
   if (!p.parse(argc, argv)) return 0;
+  o.open.bvh_scale = sf.bvh_scale_checked();
   if (o.frames < 0) throw UsageError("--frames must be positive");
   if (!o.screenshot.empty() && o.frames == 0) o.frames = 2; // ImGui needs two frames to lay out
   if (o.width < 0 || o.height < 0) throw UsageError("--width and --height must be positive");

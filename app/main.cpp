@@ -14,7 +14,8 @@ int main(int argc, char** argv) {
   auto usage = [&](FILE* to) {
     std::fprintf(to, "usage: tactile COMMAND [options]   (tactile COMMAND --help for each)\n\n"
                      "Contact-aware retargeting of skinned character motion.\n\ncommands:\n");
-    for (const auto& c : cmds) std::fprintf(to, "  %-16s %s\n", c.name.c_str(), c.summary.c_str());
+    for (const auto& c : cmds)
+      std::fprintf(to, "  %-16s %s\n", c.name.c_str(), c.summary.c_str());
   };
   if (argc < 2 || !std::strcmp(argv[1], "--help") || !std::strcmp(argv[1], "-h") ||
       !std::strcmp(argv[1], "help")) {

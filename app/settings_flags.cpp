@@ -54,6 +54,23 @@ void SettingsFlags::declare(ArgParser& p, bool with_method) {
               "source's rate, the output resampled",
               &fps)
       .option("--weights", "FILE", "trained network weights (default: bundled)", &weights);
+  declare_bvh_scale(p, &bvh_scale);
+}
+
+void declare_bvh_scale(ArgParser& p, double* scale) {
+  p.option("--bvh-scale", "M",
+           "BVH inputs: metres per file unit (default: automatic, from the figure's height)",
+           scale);
+}
+
+float checked_bvh_scale(double scale) {
+  if (!std::isfinite(scale) || scale < 0)
+    throw UsageError("--bvh-scale must be a positive number of metres per BVH unit");
+  return float(scale);
+}
+
+float SettingsFlags::bvh_scale_checked() const {
+  return checked_bvh_scale(bvh_scale);
 }
 
 RetargetSettings SettingsFlags::apply(RetargetSettings s) const {
@@ -215,22 +232,25 @@ Motion motion_for_skeleton(const Skeleton& s, const Skeleton& from, const Motion
   return out;
 }
 
-Asset load_asset_noting(const std::string& file, std::vector<std::string>& warnings) {
-  Asset a = load_asset(file);
+Asset load_asset_noting(const std::string& file, std::vector<std::string>& warnings,
+                        float bvh_scale) {
+  LoadOptions opt;
+  opt.bvh_scale = bvh_scale;
+  Asset a = load_asset(file, opt);
   for (const std::string& w : a.warnings)
     warnings.push_back(file + ": " + w);
   return a;
 }
 
 LoadedInputs load_inputs(const std::string& source, const std::string& motion,
-                         const std::string& clip, const std::string& target) {
+                         const std::string& clip, const std::string& target, float bvh_scale) {
   if (source.empty()) throw UsageError("--source is required");
   if (target.empty()) throw UsageError("--target is required");
   LoadedInputs in;
-  in.source = load_asset_noting(source, in.warnings);
-  in.target = load_asset_noting(target, in.warnings);
+  in.source = load_asset_noting(source, in.warnings, bvh_scale);
+  in.target = load_asset_noting(target, in.warnings, bvh_scale);
   if (!motion.empty()) {
-    Asset m = load_asset_noting(motion, in.warnings);
+    Asset m = load_asset_noting(motion, in.warnings, bvh_scale);
     const Motion& clipm = select_clip(m, clip);
     in.motion =
         motion_for_skeleton(in.source.character.skeleton, m.character.skeleton, clipm, motion);

@@ -24,12 +24,21 @@ struct SettingsFlags {
   int iters = -1;
   int redetect = INT_MIN; ///< unset
   std::string weights;
+  double bvh_scale = 0; ///< --bvh-scale: BVH metres per file unit, 0 = automatic
 
-  /// with_method: also --method (retarget, view); eval/render take --methods instead.
+  /// with_method: also --method (retarget, view); eval/render take --methods instead. Also
+  /// --bvh-scale (how the commands read BVH inputs; not a retarget setting).
   void declare(ArgParser& p, bool with_method);
   /// Throws UsageError on a bad value (unknown method, geodesic not on/off, bad numbers).
   RetargetSettings apply(RetargetSettings s = {}) const;
+  /// --bvh-scale checked (UsageError unless finite and >= 0).
+  float bvh_scale_checked() const;
 };
+
+/// Declares --bvh-scale M on a command without SettingsFlags (contacts, metrics).
+void declare_bvh_scale(ArgParser& p, double* scale);
+/// `scale` as LoadOptions::bvh_scale; UsageError unless finite and >= 0.
+float checked_bvh_scale(double scale);
 
 /// The keys apply_setting takes, for help texts and errors.
 inline constexpr const char* kSettingKeys =
@@ -56,10 +65,13 @@ struct LoadedInputs {
 /// load_asset, its warnings (skipped primitives, a node pose off the bind pose, BVH units...)
 /// appended to `warnings` as "FILE: what": a command prints them before its long work, so a
 /// mesh the loader left out is explained before an error that needs it.
-Asset load_asset_noting(const std::string& file, std::vector<std::string>& warnings);
+/// `bvh_scale`: LoadOptions::bvh_scale (metres per BVH unit, 0 = automatic).
+Asset load_asset_noting(const std::string& file, std::vector<std::string>& warnings,
+                        float bvh_scale = 0.0f);
 
 LoadedInputs load_inputs(const std::string& source, const std::string& motion,
-                         const std::string& clip, const std::string& target);
+                         const std::string& clip, const std::string& target,
+                         float bvh_scale = 0.0f);
 
 /// Moves a motion of another file onto `s` by joint names; throws tactile::Error naming the
 /// file when a joint of s is missing from it.

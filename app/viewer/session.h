@@ -31,6 +31,7 @@ namespace tactile::viewer {
 struct OpenRequest {
   std::string source, motion, clip;
   std::vector<std::string> targets;
+  float bvh_scale = 0.0f; ///< LoadOptions::bvh_scale of the files (view --bvh-scale)
 };
 
 /// Loaded inputs (the LoadFn's result): the source with the motion on its skeleton, targets.

@@ -153,6 +153,7 @@ void ViewerState::poll_messages() {
 
 void ViewerState::open_from_fields() {
   OpenRequest r;
+  if (scene) r.bvh_scale = scene->request.bvh_scale; // view --bvh-scale holds for the session
   r.source = source_path;
   r.motion = motion_path;
   r.clip = clip;

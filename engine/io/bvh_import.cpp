@@ -309,7 +309,7 @@ Asset load_bvh_text(std::string_view text, const std::string& path, const LoadOp
       unit_msg = std::string("BVH units: ") + u.name + " assumed (1 unit = " + fmt("%.5g", unit) +
                  " m; vertical joint extent " + fmt("%.4g", ext.height) +
                  " units = " + fmt("%.2f", ext.height * unit) + " m on frame " +
-                 std::to_string(ext.frame) + "; set the BVH scale to override)";
+                 std::to_string(ext.frame) + "; --bvh-scale M overrides)";
     }
   }
   asset.warnings.push_back(decide_conventions(f, rig, unit));

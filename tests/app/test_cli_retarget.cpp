@@ -110,6 +110,31 @@ TEST_CASE("retarget --fps resamples the written clip; the report says both rates
   CHECK(i["clips"][0]["fps"].get<double>() == 15.0);
 }
 
+TEST_CASE("--bvh-scale sets a BVH source's units where the warning says", "[app]") {
+  // The bundled clap.bvh (centimetres, found automatically) read at 0.02 m per unit instead:
+  // the warning says the scale was given.
+  TempDir dir;
+  auto run = [&](const std::string& extra, std::string& log) {
+    return run_command(tactile_cmd("retarget --quiet --source '" +
+                                   source_path("assets/motions/clap.bvh") + "' --target '" +
+                                   source_path("assets/characters/bulky.glb") +
+                                   "' --method copy --out '" + dir.file("c.glb") + "'" + extra),
+                       &log);
+  };
+  std::string automatic, given, bad;
+  REQUIRE(run("", automatic) == 0);
+  CHECK(automatic.find("--bvh-scale M overrides") != std::string::npos);
+  REQUIRE(run(" --bvh-scale 0.02", given) == 0);
+  CHECK(given.find("0.02 m per file unit (given)") != std::string::npos);
+  CHECK(run(" --bvh-scale -1", bad) != 0);
+  CHECK(bad.find("--bvh-scale") != std::string::npos);
+  std::string contacts;
+  CHECK(run_command(tactile_cmd("contacts --brief --quiet --source '" +
+                                source_path("assets/motions/clap.bvh") + "' --bvh-scale 0.02"),
+                    &contacts) == 0);
+  CHECK(contacts.find("(given)") != std::string::npos);
+}
+
 TEST_CASE("retarget with optimize writes a BVH", "[app]") {
   REQUIRE_SHARED_DATA();
   TempDir dir;
