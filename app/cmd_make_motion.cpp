@@ -66,10 +66,13 @@ int run(int argc, char** argv) {
                            "so it needs a skinned character (.glb/.gltf)");
   ProgressBar bar("make-motion", quiet);
   const gen::AuthoredMotion am = gen::make_motion(a.character, motion, bar.callback());
-  // The annotation first: when the motion file fails, no annotation claims to describe it.
+  // The motion, then its annotation: when either fails, neither stays.
   const std::string json = am.annotation.to_json().dump() + "\n";
-  save_asset(out, a.character, {am.motion});
-  if (!annotation.empty()) write_file_atomic(annotation, json);
+  write_both(
+      out, [&] { save_asset(out, a.character, {am.motion}); },
+      [&] {
+        if (!annotation.empty()) write_file_atomic(annotation, json);
+      });
   bar.finish();
   const gen::AnnotationCheck ch = gen::check_annotation(a.character, am.motion, am.annotation);
   std::printf("wrote %s: '%s' on '%s', %d frames @ %g fps (%.2f s), %d contact frames, %d "

@@ -94,9 +94,12 @@ int run(int argc, char** argv) {
       options);
   bar.finish();
   print_warnings(r.warnings);
-  save_asset(out, in.target.character, {r.motion});
-  if (!report.empty())
-    write_file_atomic(report, report_json(in, source, target, r, rt).dump(2) + "\n");
+  write_both(
+      out, [&] { save_asset(out, in.target.character, {r.motion}); },
+      [&] {
+        if (!report.empty())
+          write_file_atomic(report, report_json(in, source, target, r, rt).dump(2) + "\n");
+      });
   std::printf("%s: %d frames, %s, %.1f frames/s\n", out.c_str(), r.motion.frames,
               method_name(settings.method), r.frames_per_second);
   if (r.has_metrics) {

@@ -3,7 +3,9 @@
 #include "engine/core/error.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cerrno>
+#include <csignal>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -13,6 +15,88 @@
 
 namespace tactile {
 namespace fs = std::filesystem;
+
+namespace {
+
+// Temporary outputs to remove on a terminating signal: fixed storage, so the handler only reads
+// plain memory and calls unlink (async-signal-safe).
+constexpr int kTempSlots = 16;
+constexpr size_t kTempPathMax = 4096;
+char g_temp_paths[kTempSlots][kTempPathMax];
+std::atomic<bool> g_temp_reserved[kTempSlots]; // a ScopedTempFile owns the slot
+std::atomic<bool> g_temp_used[kTempSlots];     // its path is written: the handler may remove it
+
+struct sigaction g_previous[3]; // SIGTERM, SIGHUP, SIGINT before ours
+constexpr int kCleanSignals[3] = {SIGTERM, SIGHUP, SIGINT};
+
+extern "C" void remove_temps_and_die(int sig) {
+  for (int i = 0; i < kTempSlots; ++i)
+    if (g_temp_used[i].load()) ::unlink(g_temp_paths[i]);
+  for (int k = 0; k < 3; ++k) {
+    if (kCleanSignals[k] != sig) continue;
+    const struct sigaction& old = g_previous[k];
+    if (!(old.sa_flags & SA_SIGINFO) && old.sa_handler != SIG_DFL && old.sa_handler != SIG_IGN) {
+      old.sa_handler(sig); // whoever handled it before us (a test framework, an embedding app)
+      return;
+    }
+  }
+  std::signal(sig, SIG_DFL);
+  std::raise(sig);
+}
+
+} // namespace
+
+void install_temp_cleanup() {
+  for (int k = 0; k < 3; ++k) {
+    struct sigaction old {};
+    if (::sigaction(kCleanSignals[k], nullptr, &old) != 0) continue;
+    if (old.sa_handler == SIG_IGN) continue; // ignored (nohup, a background job): stays so
+    if (old.sa_handler == remove_temps_and_die) continue; // already ours
+    g_previous[k] = old;
+    struct sigaction sa {};
+    sa.sa_handler = remove_temps_and_die;
+    sigemptyset(&sa.sa_mask);
+    ::sigaction(kCleanSignals[k], &sa, nullptr);
+  }
+}
+
+ScopedTempFile::ScopedTempFile(const std::string& path) {
+  if (path.size() >= kTempPathMax) return;
+  static const bool installed = (install_temp_cleanup(), true);
+  (void)installed;
+  for (int i = 0; i < kTempSlots; ++i) {
+    bool expected = false;
+    if (!g_temp_reserved[i].compare_exchange_strong(expected, true)) continue;
+    std::memcpy(g_temp_paths[i], path.c_str(), path.size() + 1);
+    g_temp_used[i].store(true);
+    slot_ = i;
+    return;
+  }
+}
+
+ScopedTempFile::~ScopedTempFile() {
+  if (slot_ < 0) return;
+  g_temp_used[slot_].store(false);
+  g_temp_reserved[slot_].store(false);
+}
+
+void write_both(const std::string& first_path, const std::function<void()>& write_first,
+                const std::function<void()>& write_second) {
+  write_first();
+  try {
+    write_second();
+  } catch (...) {
+    std::error_code ec;
+    if (!is_special_file(first_path)) fs::remove(first_path, ec);
+    throw;
+  }
+}
+
+bool is_special_file(const std::string& path) {
+  std::error_code ec;
+  const fs::file_status st = fs::status(path, ec);
+  return !ec && fs::exists(st) && !fs::is_regular_file(st) && !fs::is_directory(st);
+}
 
 std::vector<unsigned char> read_file_bytes(const std::string& path) {
   std::error_code ec;
@@ -52,11 +136,23 @@ void check_writable(const std::string& path) {
 }
 
 void write_file_atomic(const std::string& path, const void* bytes, size_t size) {
+  if (is_special_file(path)) { // a device or FIFO: written in place, never replaced
+    FILE* f = std::fopen(path.c_str(), "wb");
+    if (!f) throw Error(path, std::string("cannot open: ") + std::strerror(errno));
+    size_t written = size ? std::fwrite(bytes, 1, size, f) : 0;
+    bool ok = written == size;
+    ok = (std::fflush(f) == 0) && ok;
+    const int err = errno;
+    ok = (std::fclose(f) == 0) && ok;
+    if (!ok) throw Error(path, std::string("write failed: ") + std::strerror(err));
+    return;
+  }
   check_writable(path);
   fs::path p(path);
   std::random_device rd;
   std::string tmp = (p.parent_path().empty() ? fs::path(".") : p.parent_path()).string() + "/." +
                     p.filename().string() + ".tmp" + std::to_string(rd() % 1000000);
+  ScopedTempFile guard(tmp);
   FILE* f = std::fopen(tmp.c_str(), "wb");
   if (!f) throw Error(path, std::string("cannot create: ") + std::strerror(errno));
   size_t written = size ? std::fwrite(bytes, 1, size, f) : 0;

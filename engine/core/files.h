@@ -14,12 +14,43 @@ std::string read_file_text(const std::string& path);
 
 /// Writes `bytes` to `path` atomically. Throws tactile::Error naming the file when the folder
 /// is missing or unwritable; on failure nothing is left at `path` (an old file stays intact).
+/// A path that exists and is no regular file (/dev/null, /dev/stdout, a FIFO) is written
+/// directly, never replaced, and a failed write (/dev/full) throws.
 void write_file_atomic(const std::string& path, const void* bytes, size_t size);
 void write_file_atomic(const std::string& path, const std::string& text);
 
 /// Checks before long work that `path` can be created (folder exists and is writable).
 /// Throws tactile::Error naming the file otherwise.
 void check_writable(const std::string& path);
+
+/// A temporary output file (a write in progress) removed when the process is ended by SIGTERM,
+/// SIGHUP or SIGINT before its owner renames or deletes it: registered while in scope. At most
+/// 16 at once are tracked (more are simply not cleaned up on a signal).
+class ScopedTempFile {
+public:
+  explicit ScopedTempFile(const std::string& path);
+  ~ScopedTempFile();
+  ScopedTempFile(const ScopedTempFile&) = delete;
+  ScopedTempFile& operator=(const ScopedTempFile&) = delete;
+
+private:
+  int slot_ = -1;
+};
+
+/// Runs `write_first` then `write_second` (each writes one output, e.g. a file and its report);
+/// when the second throws, the first's file is removed again (unless it is a device or FIFO)
+/// before the error goes on: a command never leaves half of its outputs.
+void write_both(const std::string& first_path, const std::function<void()>& write_first,
+                const std::function<void()>& write_second);
+
+/// Installs the handlers that remove ScopedTempFile paths on SIGTERM, SIGHUP and SIGINT, then
+/// hand the signal on to the handler before them (or end the process); an ignored signal stays
+/// ignored. The first ScopedTempFile calls it; a program that sets its own handlers afterwards
+/// calls it again to keep the clean-up.
+void install_temp_cleanup();
+
+/// True when `path` exists and is neither a regular file nor a folder (a device, a FIFO).
+bool is_special_file(const std::string& path);
 
 /// Lower-case extension with the dot, e.g. ".glb"; empty when none.
 std::string extension_of(const std::string& path);

@@ -12,6 +12,7 @@
 #include <cstring>
 #include <fcntl.h>
 #include <filesystem>
+#include <memory>
 #include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -56,10 +57,15 @@ public:
   VideoSink(const OutputOptions& out, int w, int h, float fps) : w_(w), h_(h), final_(out.path) {
     fs::path p(out.path);
     fs::path dir = p.parent_path().empty() ? fs::path(".") : p.parent_path();
-    tmp_ =
-        (dir / ("." + p.stem().string() + ".partial-" + unique_suffix() + p.extension().string()))
-            .string();
+    std::string name = "."; // appended piecewise: GCC 12 -Wrestrict misreads the chain of +
+    name += p.stem().string();
+    name += ".partial-";
+    name += unique_suffix();
+    name += p.extension().string();
+    tmp_ = (dir / name).string();
     log_ = (fs::temp_directory_path() / ("tactile-ffmpeg-" + unique_suffix() + ".log")).string();
+    tmp_guard_ = std::make_unique<ScopedTempFile>(tmp_);
+    log_guard_ = std::make_unique<ScopedTempFile>(log_);
     std::string exe = find_ffmpeg(out.ffmpeg);
     char size[32], rate[32], crf[16];
     std::snprintf(size, sizeof size, "%dx%d", w, h);
@@ -136,6 +142,14 @@ public:
       abort_output();
       throw Error(final_, "ffmpeg failed" + (msg.empty() ? "" : ": " + msg));
     }
+    // ffmpeg exits 0 when it cannot write the file's index at the end (a full disk: "Error
+    // writing trailer ... No space left on device"): the file must be a whole MP4.
+    if (const std::string why = mp4_incomplete(tmp_); !why.empty()) {
+      std::string msg = tail_of_file(log_);
+      abort_output();
+      throw Error(final_, "the video was not written whole (" + why + ")" +
+                              (msg.empty() ? "" : ": " + msg));
+    }
     std::error_code ec;
     fs::rename(tmp_, final_, ec);
     if (ec) {
@@ -176,6 +190,7 @@ private:
 
   int w_, h_;
   std::string final_, tmp_, log_;
+  std::unique_ptr<ScopedTempFile> tmp_guard_, log_guard_; // removed if a signal ends us
   pid_t pid_ = -1;
   int fd_ = -1;
   int frames_ = 0;
@@ -261,12 +276,59 @@ OutputKind output_kind(const std::string& path) {
   if (path.empty()) throw Error("render: no output path given");
   if (path.back() == '/') return OutputKind::PngFolder;
   std::error_code ec;
-  if (fs::is_directory(path, ec)) return OutputKind::PngFolder;
   std::string ext = extension_of(path);
+  if (fs::is_directory(path, ec)) {
+    // A folder named like a video is a mistake to report, not a place to fill with frames.
+    if (is_video_ext(ext))
+      throw Error(path, "is a folder; a video needs a file name (OUT_DIR/ writes PNG frames)");
+    return OutputKind::PngFolder;
+  }
   if (ext.empty()) return OutputKind::PngFolder;
   if (is_video_ext(ext)) return OutputKind::Video;
   throw Error(path, "unknown output type '" + ext +
                         "' (use OUT.mp4 for a video or OUT_DIR/ for PNG frames)");
+}
+
+std::string mp4_incomplete(const std::string& path) {
+  FILE* f = std::fopen(path.c_str(), "rb");
+  if (!f) return "cannot reopen it";
+  std::fseek(f, 0, SEEK_END);
+  const long long size = std::ftell(f);
+  long long at = 0;
+  bool moov = false, mdat = false;
+  std::string why;
+  while (at < size) {
+    unsigned char h[16];
+    if (std::fseek(f, long(at), SEEK_SET) != 0 || std::fread(h, 1, 8, f) != 8) {
+      why = "truncated box header";
+      break;
+    }
+    unsigned long long len = (unsigned long long)h[0] << 24 | h[1] << 16 | h[2] << 8 | h[3];
+    const std::string type(reinterpret_cast<const char*>(h + 4), 4);
+    if (len == 1) {
+      if (std::fread(h + 8, 1, 8, f) != 8) {
+        why = "truncated box header";
+        break;
+      }
+      len = 0;
+      for (int i = 8; i < 16; ++i)
+        len = len << 8 | h[i];
+    } else if (len == 0) {
+      len = (unsigned long long)(size - at);
+    }
+    if (len < 8 || (long long)len > size - at) {
+      why = "box '" + type + "' runs past the end";
+      break;
+    }
+    moov = moov || type == "moov";
+    mdat = mdat || type == "mdat";
+    at += (long long)len;
+  }
+  std::fclose(f);
+  if (!why.empty()) return why;
+  if (!moov) return "no index (moov box)";
+  if (!mdat) return "no media data";
+  return "";
 }
 
 std::string find_ffmpeg(const std::string& requested) {

@@ -24,6 +24,11 @@ struct OutputOptions {
 /// Video or PNG folder, from the path. Throws tactile::Error for an unknown file extension.
 OutputKind output_kind(const std::string& path);
 
+/// Why the file at `path` is not a whole MP4 ("" when it is): its top-level boxes must tile the
+/// file and include the index ('moov') and the media data ('mdat'). ffmpeg exits 0 when a full
+/// disk stops it writing the index, so the video sink checks its file with this.
+std::string mp4_incomplete(const std::string& path);
+
 /// Checks everything that can be checked before rendering: the output folder exists and is
 /// writable, video sizes are even (H.264 yuv420p), ffmpeg is found. Throws tactile::Error with a
 /// message naming the problem and what to do.

@@ -1,6 +1,7 @@
 // Offscreen render to files: H.264 video checked with ffprobe, PNG folders, and every refusal
 // (odd size, unwritable output, missing or failing ffmpeg, cancel) leaving nothing behind.
 #include "engine/core/error.h"
+#include "engine/render/frame_sink.h"
 #include "engine/render/render_job.h"
 #include "engine/render/stand_in.h"
 #include "tests/render/render_test_support.h"
@@ -77,6 +78,35 @@ TEST_CASE("H.264 video: ffprobe sees the size, frame count, codec and pixel form
   CHECK(probe.find("height=96") != std::string::npos);
   CHECK(probe.find("pix_fmt=yuv420p") != std::string::npos);
   CHECK(probe.find("nb_read_frames=12") != std::string::npos);
+  CHECK(mp4_incomplete(out).empty());
+  // The same file cut short (a full disk stops ffmpeg before its index, and ffmpeg exits 0):
+  // the sink's check says why.
+  const auto size = fs::file_size(out);
+  fs::resize_file(out, size / 2);
+  CHECK_FALSE(mp4_incomplete(out).empty());
+}
+
+TEST_CASE("an MP4 without its index is told from a whole one", "[render]") {
+  test::TempDir d;
+  auto box = [](const std::string& type, size_t payload) {
+    std::string b(8 + payload, '\0');
+    const size_t n = b.size();
+    b[0] = char(n >> 24), b[1] = char(n >> 16), b[2] = char(n >> 8), b[3] = char(n);
+    b.replace(4, 4, type);
+    return b;
+  };
+  auto write = [&](const std::string& name, const std::string& bytes) {
+    std::ofstream(d.file(name), std::ios::binary) << bytes;
+    return d.file(name);
+  };
+  CHECK(mp4_incomplete(write("whole.mp4", box("ftyp", 16) + box("mdat", 100) + box("moov", 40)))
+            .empty());
+  CHECK(mp4_incomplete(write("noindex.mp4", box("ftyp", 16) + box("mdat", 100))) ==
+        "no index (moov box)");
+  CHECK(mp4_incomplete(write("cut.mp4", box("ftyp", 16) + box("mdat", 100).substr(0, 50)))
+            .find("past the end") != std::string::npos);
+  CHECK_FALSE(mp4_incomplete(write("empty.mp4", "")).empty());
+  CHECK_FALSE(mp4_incomplete(d.file("none.mp4")).empty());
 }
 
 TEST_CASE("PNG folder mode writes numbered frames of the right size, atomically", "[render]") {
@@ -117,6 +147,12 @@ TEST_CASE("unwritable outputs are refused and nothing is left behind", "[render]
                     Catch::Contains("not a folder"));
   CHECK_THROWS_WITH(render_to_output(small_scene(), settings(d.file("clip.avi"))),
                     Catch::Contains("unknown output type"));
+  // A folder named like a video: an error, not a folder filled with PNG frames.
+  fs::create_directory(d.file("folder.mp4"));
+  CHECK_THROWS_WITH(render_to_output(small_scene(), settings(d.file("folder.mp4"))),
+                    Catch::Contains("is a folder"));
+  CHECK(fs::is_empty(d.file("folder.mp4")));
+  fs::remove(d.file("folder.mp4"));
   CHECK(listing(d.path.string()) == std::vector<std::string>{"plain.txt"});
 }
 

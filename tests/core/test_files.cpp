@@ -1,0 +1,75 @@
+// Output files: atomic writes, devices written in place (never replaced), two outputs written
+// together or not at all, temporary files removed when a signal ends the process.
+#include "engine/core/error.h"
+#include "engine/core/files.h"
+#include "tests/support.h"
+
+#include <csignal>
+#include <filesystem>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+using namespace tactile;
+namespace fs = std::filesystem;
+
+TEST_CASE("a device is written in place: /dev/null takes it, /dev/full fails, both stay devices",
+          "[core]") {
+  write_file_atomic("/dev/null", std::string("{}\n"));
+  CHECK(fs::is_character_file("/dev/null"));
+  if (fs::is_character_file("/dev/full")) {
+    // As root the rename of a temporary file replaced /dev/full with a regular file.
+    CHECK_THROWS_WITH(write_file_atomic("/dev/full", std::string(100000, 'x')),
+                      Catch::Contains("/dev/full") && Catch::Contains("write failed"));
+    CHECK(fs::is_character_file("/dev/full"));
+  }
+  CHECK(is_special_file("/dev/null"));
+  CHECK_FALSE(is_special_file("/tmp"));
+  CHECK_FALSE(is_special_file("/no/such/file"));
+}
+
+TEST_CASE("write_both leaves neither output when the second fails", "[core]") {
+  test::TempDir dir;
+  const std::string a = dir.file("motion.glb"), b = dir.file("missing/report.json");
+  CHECK_THROWS_WITH(write_both(
+                        a, [&] { write_file_atomic(a, std::string("glb")); },
+                        [&] { write_file_atomic(b, std::string("{}")); }),
+                    Catch::Contains("report.json"));
+  CHECK_FALSE(fs::exists(a));
+  CHECK_FALSE(fs::exists(b));
+  const std::string c = dir.file("report.json");
+  write_both(
+      a, [&] { write_file_atomic(a, std::string("glb")); },
+      [&] { write_file_atomic(c, std::string("{}")); });
+  CHECK(fs::exists(a));
+  CHECK(fs::exists(c));
+  // A first output that is a device is never removed.
+  CHECK_THROWS(write_both(
+      "/dev/null", [] { write_file_atomic("/dev/null", std::string("x")); },
+      [&] { write_file_atomic(b, std::string("{}")); }));
+  CHECK(fs::is_character_file("/dev/null"));
+}
+
+TEST_CASE("a temporary output is removed when SIGTERM ends the process", "[core]") {
+  test::TempDir dir;
+  const std::string kept = dir.file(".kept.tmp"), dropped = dir.file(".dropped.tmp");
+  for (int sig : {SIGTERM, SIGHUP}) {
+    write_file_atomic(kept, std::string("k"));
+    write_file_atomic(dropped, std::string("d"));
+    const pid_t pid = ::fork();
+    REQUIRE(pid >= 0);
+    if (pid == 0) {
+      install_temp_cleanup(); // Catch2 set its own handlers for this test case after ours
+      { ScopedTempFile released(kept); } // renamed or deleted by its owner: not tracked any more
+      ScopedTempFile guard(dropped);
+      ::kill(::getpid(), sig);
+      ::_exit(0); // not reached
+    }
+    int status = 0;
+    REQUIRE(::waitpid(pid, &status, 0) == pid);
+    // Ended by the signal (through the test framework's own handler, which ours hands on to).
+    CHECK_FALSE((WIFEXITED(status) && WEXITSTATUS(status) == 0));
+    CHECK_FALSE(fs::exists(dropped));
+    CHECK(fs::exists(kept));
+  }
+}
