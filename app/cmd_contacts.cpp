@@ -77,6 +77,7 @@ int run(int argc, char** argv) {
 
   std::vector<std::string> warnings;
   Asset src = load_asset_noting(source, warnings, bvh_scale);
+  src.character.require_usable_mesh();
   // A skeleton-only source (a BVH) has foot contacts but no surface for self-contacts.
   const bool has_mesh = src.character.has_mesh();
   const std::string skin_it =
@@ -110,6 +111,7 @@ int run(int argc, char** argv) {
   print_warnings(warnings); // before the target's checks: a skipped mesh is explained first
   if (tgt) {
     if (!tgt->character.has_mesh()) throw Error(target, "target needs a mesh");
+    tgt->character.require_usable_mesh();
     tgt->character.source_path = target;
   }
 

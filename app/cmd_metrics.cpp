@@ -83,6 +83,8 @@ int run(int argc, char** argv) {
   print_warnings(warnings);
   tgt.character.source_path = target;
   if (!tgt.character.has_mesh()) throw Error(target, "target needs a mesh");
+  src.character.require_usable_mesh();
+  tgt.character.require_usable_mesh();
   Asset res = load_asset(result);
   if (res.clips.empty()) throw Error(result, "holds no motion");
   Motion rm = bind_motion(tgt.character.skeleton, res.character.skeleton,

@@ -107,6 +107,9 @@ int run(int argc, char** argv) {
   rs.samples = std::max(0, samples);
   rs.output.path = out;
   if (frames < 0) throw UsageError("--frames must be positive");
+  if (!(rs.compose.fps > 0) || rs.compose.fps > 1000)
+    throw UsageError("--fps must be within 0..1000 frames per second");
+  if (samples < 0 || samples > 16) throw UsageError("--samples must be within 0..16");
   if (camera == "front")
     rs.compose.camera = render::CameraMode::Front;
   else if (camera == "side")

@@ -3,6 +3,7 @@
 #include "engine/core/error.h"
 
 #include <algorithm>
+#include <cerrno>
 #include <cstdio>
 #include <cstring>
 #include <exception>
@@ -33,7 +34,15 @@ int main(int argc, char** argv) {
     return 2;
   }
   try {
-    return it->run(argc - 1, argv + 1);
+    const int rc = it->run(argc - 1, argv + 1);
+    // What a command prints (tables, JSON) is its output too: a failed write (a full disk, a
+    // closed pipe) is an error, not a silent exit 0.
+    if (std::fflush(stdout) != 0 || std::ferror(stdout)) {
+      std::fprintf(stderr, "tactile %s: error: writing to standard output failed: %s\n",
+                   it->name.c_str(), std::strerror(errno));
+      return 1;
+    }
+    return rc;
   } catch (const UsageError& e) {
     std::fprintf(stderr, "tactile %s: %s (see tactile %s --help)\n", it->name.c_str(), e.what(),
                  it->name.c_str());

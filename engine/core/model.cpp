@@ -23,7 +23,8 @@ Transform Transform::from_matrix(const Mat4& m) {
   Vec3 s(a.col(0).norm(), a.col(1).norm(), a.col(2).norm());
   if (a.determinant() < 0) s.x() = -s.x();
   Mat3 r = a;
-  for (int i = 0; i < 3; ++i) r.col(i) /= (s[i] != 0 ? s[i] : 1.0f);
+  for (int i = 0; i < 3; ++i)
+    r.col(i) /= (s[i] != 0 ? s[i] : 1.0f);
   // Orthonormalise (removes round-off and any small shear) with an SVD.
   Eigen::JacobiSVD<Mat3> svd(r, Eigen::ComputeFullU | Eigen::ComputeFullV);
   Mat3 rr = svd.matrixU() * svd.matrixV().transpose();
@@ -79,7 +80,8 @@ void Mesh::compute_normals() {
     const Vec3& b = positions[t[1]];
     const Vec3& c = positions[t[2]];
     Vec3 n = (b - a).cross(c - a); // length = 2 * area: area weighting
-    for (int k = 0; k < 3; ++k) normals[t[k]] += n;
+    for (int k = 0; k < 3; ++k)
+      normals[t[k]] += n;
   }
   for (auto& n : normals) {
     float l = n.norm();
@@ -115,7 +117,8 @@ void Skin::normalize() {
       sum += nw[k];
     }
     if (!(sum > 0)) throw Error("vertex " + std::to_string(v) + " has all skin weights zero");
-    for (auto& x : nw) x /= sum;
+    for (auto& x : nw)
+      x /= sum;
     w = nw;
     j = nj;
   }
@@ -129,7 +132,8 @@ Motion Motion::rest_pose(const Skeleton& s, int frames, float fps) {
   m.rotations.resize(size_t(frames) * m.joints);
   m.translations.resize(size_t(frames) * m.joints);
   bool scaled = false;
-  for (const auto& t : s.rest) scaled |= !t.scale.isApprox(Vec3::Ones(), 1e-6f);
+  for (const auto& t : s.rest)
+    scaled |= !t.scale.isApprox(Vec3::Ones(), 1e-6f);
   if (scaled) m.scales.resize(size_t(frames) * m.joints);
   for (int f = 0; f < frames; ++f)
     for (int j = 0; j < m.joints; ++j) {
@@ -198,6 +202,24 @@ Motion resample(const Motion& m, float fps) {
     }
   }
   return r;
+}
+
+void Character::require_usable_mesh() const {
+  if (!has_mesh()) return;
+  if (mesh.triangles.empty()) throw Error(source_path, "the mesh has vertices but no triangles");
+  Vec3 lo, hi;
+  mesh.bounds(lo, hi);
+  const float extent = (hi - lo).maxCoeff();
+  if (!(hi.y() - lo.y() > 1e-6f * std::max(extent, 1.0f)))
+    throw Error(source_path, "the mesh has no height (every vertex at one level)");
+  const float tiny = 1e-12f * extent * extent;
+  for (const auto& t : mesh.triangles) {
+    const Vec3 e1 = mesh.positions[t[1]] - mesh.positions[t[0]];
+    const Vec3 e2 = mesh.positions[t[2]] - mesh.positions[t[0]];
+    if (e1.cross(e2).norm() > tiny) return;
+  }
+  throw Error(source_path, "every one of the mesh's " + std::to_string(mesh.triangles.size()) +
+                               " triangles has zero area");
 }
 
 float Character::height() const {

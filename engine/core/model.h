@@ -123,6 +123,10 @@ struct Character {
   Skin skin;
 
   bool has_mesh() const { return !mesh.positions.empty(); }
+  /// Throws tactile::Error naming source_path when the mesh cannot carry contacts or be
+  /// measured: no triangles, no vertical extent, or every triangle of zero area. A character
+  /// without a mesh passes (callers decide whether they need one).
+  void require_usable_mesh() const;
   /// Height in metres: the mesh's vertical extent, or (no mesh) the skeleton's vertical extent
   /// in the rest pose times 1.1 (a head-top allowance).
   float height() const;

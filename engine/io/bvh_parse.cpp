@@ -4,6 +4,7 @@
 
 #include <charconv>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 
 namespace tactile::bvh {
@@ -244,6 +245,11 @@ private:
     header_key("Time:");
     double dt = number("Frame Time");
     if (!(dt > 0)) fail("Frame Time must be positive");
+    if (dt < 1e-4) { // written back as 0.00000000 and refused: no capture runs this fast
+      char got[32];
+      std::snprintf(got, sizeof got, "%g", dt);
+      fail(std::string("Frame Time ") + got + " s is over 10000 frames per second");
+    }
     out_.frame_time = dt;
     // The rest of this line must be empty.
     while (p_ < end_ && is_blank(*p_))

@@ -148,11 +148,21 @@ void build_mesh(const Context& ctx, const NodeGraph& graph, const SkeletonBuild&
       const size_t nv = accessor_count(ctx, pos_acc, what);
       std::vector<std::array<uint32_t, 3>> tris;
       if (!primitive_triangles(ctx, prim, nv, what, tris)) continue;
+      // Core glTF stores positions and normals as floats; other types need KHR_mesh_quantization
+      // (not read here). A mesh of bytes read as positions is a lattice of coincident triangles.
+      auto require_float = [&](int acc, const char* name) {
+        if (ctx.model->accessors[size_t(acc)].componentType != TINYGLTF_COMPONENT_TYPE_FLOAT)
+          ctx.fail(std::string(name) + " of " + what +
+                   " is not stored as floats (glTF needs FLOAT there; quantized meshes, "
+                   "KHR_mesh_quantization, are not supported)");
+      };
+      require_float(pos_acc, "POSITION");
       const auto pos = read_accessor(ctx, pos_acc, 3, "POSITION of " + what);
       std::vector<double> nrm;
       if (int a = attribute(prim, "NORMAL"); a >= 0) {
         if (accessor_count(ctx, a, what) != nv)
           ctx.fail("NORMAL of " + what + " has the wrong count");
+        require_float(a, "NORMAL");
         nrm = read_accessor(ctx, a, 3, "NORMAL of " + what);
       }
       // Influences of every JOINTS_n/WEIGHTS_n set, merged per vertex.

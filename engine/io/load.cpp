@@ -8,8 +8,15 @@ namespace tactile {
 
 Asset load_asset(const std::string& path, const LoadOptions& options) {
   const std::string ext = extension_of(path);
-  if (ext == ".glb" || ext == ".gltf") return load_gltf(path);
-  if (ext == ".bvh") return load_bvh(path, options);
+  try {
+    if (ext == ".glb" || ext == ".gltf") return load_gltf(path);
+    if (ext == ".bvh") return load_bvh(path, options);
+  } catch (const Error& e) {
+    // Every reading error names the file (a check deep in the model may not know it).
+    const std::string what = e.what();
+    if (!e.file().empty() || what.find(path) != std::string::npos) throw;
+    throw Error(path, what);
+  }
   throw Error(path, "unknown file type '" + ext + "' (expected .glb, .gltf or .bvh)");
 }
 
@@ -20,7 +27,8 @@ const Motion& select_clip(const Asset& asset, const std::string& which) {
   for (const auto& c : asset.clips)
     if (c.name == which) return c;
   bool numeric = !which.empty();
-  for (char ch : which) numeric &= std::isdigit(static_cast<unsigned char>(ch)) != 0;
+  for (char ch : which)
+    numeric &= std::isdigit(static_cast<unsigned char>(ch)) != 0;
   if (numeric) {
     size_t i = std::stoul(which);
     if (i < asset.clips.size()) return asset.clips[i];

@@ -3,6 +3,7 @@
 #include "engine/core/error.h"
 
 #include <cmath>
+#include <cstdio>
 
 namespace tactile {
 
@@ -61,6 +62,13 @@ void validate(const RetargetSettings& s) {
   check("step", s.step);
   check("root step", s.root_step);
   check("fps", s.fps);
+  if (s.fps > 1000) {
+    char got[32];
+    std::snprintf(got, sizeof got, "%g", s.fps);
+    throw Error(std::string("fps must be at most 1000 (got ") + got + ")");
+  }
+  if (s.iterations > 10000) // a frame would take minutes; nothing converges slower than that
+    throw Error("iterations must be at most 10000 (got " + std::to_string(s.iterations) + ")");
   if (s.redetect < 0)
     throw Error("redetect must not be negative (got " + std::to_string(s.redetect) + ")");
   if (!(w.sigma > 0)) throw Error("sigma must be positive");

@@ -55,6 +55,8 @@ Retargeter::Retargeter(const Character& source, const Motion& motion, const Char
   I.motion = read_without_collapsed_scales(source.skeleton, motion, source.source_path, I.warnings);
   const Motion& clip = I.motion;
   report_progress(progress, 0.0, "mapping skeletons");
+  source.require_usable_mesh();
+  target.require_usable_mesh();
   HumanoidMap smap = map_humanoid_of(source.skeleton, source.source_path);
   HumanoidMap tmap = map_humanoid_of(target.skeleton, target.source_path);
   I.source_rig = build_source_rig(source, smap, clip);

@@ -4,6 +4,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
@@ -122,6 +123,15 @@ TEST_CASE("tactile info on bad input exits 1 naming the file", "[app]") {
 
   CHECK(run_command(tactile_cmd("info"), &out) == 2); // missing argument: usage error
   CHECK(run_command(tactile_cmd("info --bogus x"), &out) == 2);
+
+  // Standard output that cannot be written (a full disk) is an error, not a silent exit 0.
+  if (std::filesystem::is_character_file("/dev/full")) {
+    const std::string to_full =
+        "{ " + tactile_cmd("info --json '" + source_path("assets/characters/slim.glb") + "'") +
+        " 2>&3 >/dev/full; } 3>&1";
+    CHECK(run_command(to_full, &out) == 1);
+    CHECK(out.find("writing to standard output failed") != std::string::npos);
+  }
 }
 
 TEST_CASE("tactile info --map applies a JSON override and reports its errors", "[app]") {

@@ -1,5 +1,5 @@
-#include "engine/core/kinematics.h"
 #include "engine/core/error.h"
+#include "engine/core/kinematics.h"
 #include "engine/core/model.h"
 #include "tests/support.h"
 
@@ -46,7 +46,8 @@ TEST_CASE("LBS at the bind pose reproduces the bind mesh", "[core]") {
   c.skin.weights = {{0.5f, 0.5f}, {0.3f, 0.7f}, {1.0f}};
   c.skin.normalize();
   auto rw = c.skeleton.rest_world();
-  for (auto& m : rw) c.skin.inverse_bind.push_back(m.inverse());
+  for (auto& m : rw)
+    c.skin.inverse_bind.push_back(m.inverse());
   std::vector<Vec3> p, n;
   pose_mesh(c, Motion::rest_pose(c.skeleton, 1, 30), 0, p, &n);
   for (int v = 0; v < 3; ++v) {
@@ -58,7 +59,8 @@ TEST_CASE("LBS at the bind pose reproduces the bind mesh", "[core]") {
 TEST_CASE("Resampling keeps the duration and the end poses", "[core]") {
   Skeleton s = chain3();
   Motion m = Motion::rest_pose(s, 31, 30);
-  for (int f = 0; f < 31; ++f) m.translation(f, 0) = Vec3(f / 30.0f, 0, 0);
+  for (int f = 0; f < 31; ++f)
+    m.translation(f, 0) = Vec3(f / 30.0f, 0, 0);
   Motion r = resample(m, 60);
   CHECK(r.frames == 61);
   CHECK(r.duration() == Approx(m.duration()));
@@ -71,4 +73,20 @@ TEST_CASE("Skin normalisation rejects NaN weights", "[core]") {
   s.joints = {{0}};
   s.weights = {{std::nanf("")}};
   CHECK_THROWS_AS(s.normalize(), Error);
+}
+
+TEST_CASE("a mesh without triangles, height or area is refused, naming the file", "[core]") {
+  Character c;
+  c.source_path = "body.glb";
+  CHECK_NOTHROW(c.require_usable_mesh()); // no mesh: the caller decides
+  c.mesh.positions = {Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(0, 1, 0), Vec3(0, 2, 0)};
+  CHECK_THROWS_WITH(c.require_usable_mesh(),
+                    Catch::Contains("body.glb") && Catch::Contains("no triangles"));
+  c.mesh.triangles = {{0, 2, 3}}; // collinear: zero area
+  CHECK_THROWS_WITH(c.require_usable_mesh(), Catch::Contains("zero area"));
+  c.mesh.triangles.push_back({0, 1, 2});
+  CHECK_NOTHROW(c.require_usable_mesh());
+  for (Vec3& p : c.mesh.positions)
+    p.y() = 0.5f; // flat: no height
+  CHECK_THROWS_WITH(c.require_usable_mesh(), Catch::Contains("no height"));
 }

@@ -430,6 +430,8 @@ TEST_CASE("BVH: bad input gives one clear error naming the file and the problem"
        "'many' is not a whole number"},
       {"bad frame time", replace(good, "Frame Time: 0.5", "Frame Time: 0"),
        "Frame Time must be positive"},
+      {"tiny frame time", replace(good, "Frame Time: 0.5", "Frame Time: 1e-30"),
+       "Frame Time 1e-30 s is over 10000 frames per second"},
       {"fewer frames", replace(good, "Frames: 2", "Frames: 3"),
        "file ends after 2 of the 3 frames"},
       {"short line", replace(good, kFrame1, "0 100 0 90 0 0 90 0 90 0\n"),

@@ -201,6 +201,18 @@ TEST_CASE("a uri that leaves the file's folder is refused", "[io]") {
   expect_error(gltf_with_buffer_uri(dir, "missing.bin"), "external file not found");
 }
 
+TEST_CASE("positions not stored as floats are refused (quantized meshes are not read)", "[io]") {
+  // Read as bytes, the positions made a lattice of coincident triangles whose collision test
+  // never ended.
+  TempDir dir;
+  auto g = tiny_character();
+  int p = g.doc["meshes"][0]["primitives"][0]["attributes"]["POSITION"];
+  g.doc["accessors"][p]["componentType"] = 5121; // UNSIGNED_BYTE, 12 bytes a vertex kept
+  g.write_glb(dir.file("bytes.glb"));
+  expect_error(dir.file("bytes.glb"), "POSITION of mesh 0");
+  expect_error(dir.file("bytes.glb"), "not stored as floats");
+}
+
 TEST_CASE("broken references and indices are errors", "[io]") {
   TempDir dir;
   {
