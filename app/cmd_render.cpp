@@ -84,7 +84,9 @@ int run(int argc, char** argv) {
             "the camera follows the characters over the floor, framed on one instant instead "
             "of their whole path (clips that travel)",
             &follow)
-      .option("--layout", "MODE", "auto | row | grid (default auto: a row up to 4 characters)",
+      .option("--layout", "MODE",
+              "auto | row | grid (default auto: one method, up to 4 characters, a row; several "
+              "methods or more characters, a grid of cells with their figures, at one scale)",
               &layout)
       .option("--overlays", "LIST",
               "contacts,penetrations,feet,labels,skeleton | all | none (default all but skeleton)",

@@ -395,10 +395,29 @@ Composer::Composer(std::vector<Track> tracks, ComposeOptions options)
       if (cy > 0) ++cell.y, --cell.height;
       cell.tracks = {i};
       cell.bounds = swept_[size_t(i)].translated(offsets_[size_t(i)]);
-      cell.camera =
-          make_camera(framed_box(cell), float(cell.width), float(std::max(cell.height, 1)),
-                      label_px(i, float(cell.width), float(cell.height), true));
       cells_.push_back(cell);
+    }
+    // One scale for every cell, as in a row: each frames a box of the largest cell's extent
+    // standing on its own floor (so a child stays smaller than an adult, the same body in two
+    // cells the same size), below the tallest label block.
+    std::vector<Bounds> boxes;
+    glm::vec3 extent(0.0f);
+    float top = 0.0f;
+    for (int i = 0; i < n; ++i) {
+      Cell& cell = cells_[size_t(i)];
+      boxes.push_back(framed_box(cell));
+      extent = glm::max(extent, boxes.back().size());
+      top = std::max(top, label_px(i, float(cell.width), float(cell.height), true));
+    }
+    for (int i = 0; i < n; ++i) {
+      Cell& cell = cells_[size_t(i)];
+      const glm::vec3 c = boxes[size_t(i)].center();
+      Bounds common;
+      common.extend(
+          glm::vec3(c.x - 0.5f * extent.x, boxes[size_t(i)].min.y, c.z - 0.5f * extent.z));
+      common.extend(glm::vec3(c.x + 0.5f * extent.x, boxes[size_t(i)].min.y + extent.y,
+                              c.z + 0.5f * extent.z));
+      cell.camera = make_camera(common, float(cell.width), float(std::max(cell.height, 1)), top);
     }
   }
 

@@ -281,6 +281,42 @@ TEST_CASE("a render shows every frame of the clip", "[render]") {
   CHECK(Composer({test::make_track(c, m24)}, o).frame_count() == 94);
 }
 
+TEST_CASE("grid cells share one scale: a smaller character is drawn smaller", "[render]") {
+  // Each cell framed its own character to fill it, so a 1.3 m child was as tall as a 1.8 m
+  // adult beside it and the same body differed between cells with different label blocks.
+  auto big = std::make_shared<Character>(test::make_box_character(2));
+  auto small = std::make_shared<Character>(*big);
+  for (Vec3& p : small->mesh.positions)
+    p *= 0.5f;
+  for (Transform& r : small->skeleton.rest)
+    r.translation *= 0.5f;
+  small->skin.inverse_bind.clear();
+  for (const auto& wm : small->skeleton.rest_world())
+    small->skin.inverse_bind.push_back(wm.inverse());
+  Track a = test::make_track(big, {}, "big"), b = test::make_track(small, {}, "small"),
+        c = test::make_track(big, {}, "big again");
+  c.notes = {"pen 0.1  contact err 0.2", "foot acc 1.0  pos err 0"};
+  ComposeOptions o;
+  o.layout = Layout::Grid;
+  Composer comp({a, b, c}, o);
+  const Scene s = comp.frame(0);
+  REQUIRE(s.views.size() == 3);
+  auto drawn_height = [&](int i, float h) {
+    const View& v = s.views[size_t(i)];
+    const glm::vec3 at = comp.cells()[size_t(i)].bounds.center();
+    glm::vec2 top, bottom;
+    REQUIRE(project_to_pixels(v.view_projection(), {at.x, h, at.z}, float(v.width), float(v.height),
+                              top));
+    REQUIRE(project_to_pixels(v.view_projection(), {at.x, 0.0f, at.z}, float(v.width),
+                              float(v.height), bottom));
+    return bottom.y - top.y;
+  };
+  const float h0 = drawn_height(0, 1.6f), h1 = drawn_height(1, 0.8f), h2 = drawn_height(2, 1.6f);
+  INFO("pixel heights " << h0 << " " << h1 << " " << h2);
+  CHECK(h1 / h0 == Approx(0.5f).epsilon(0.05));
+  CHECK(h2 == Approx(h0).epsilon(0.01));
+}
+
 TEST_CASE("composer refuses bad tracks", "[render]") {
   auto c = std::make_shared<Character>(test::make_box_character(2));
   CHECK_THROWS_AS(Composer({}, ComposeOptions{}), Error);
