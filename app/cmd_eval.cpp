@@ -34,8 +34,20 @@ std::vector<Case> read_cases(const std::string& path) {
     return (dir / p).lexically_normal().string();
   };
   std::vector<Case> cases;
+  static const std::set<std::string> known = {"name", "source", "motion",
+                                              "clip", "target", "reference"};
   for (size_t i = 0; i < j.size(); ++i) {
     const auto& c = j[i];
+    const std::string which = "case " + std::to_string(i);
+    if (!c.is_object()) throw Error(path, which + " is not an object");
+    // A misspelt key ("refrence") would quietly measure against copy instead: refused.
+    for (auto it = c.begin(); it != c.end(); ++it) {
+      if (!known.count(it.key()))
+        throw Error(path, which + " has an unknown key \"" + it.key() +
+                              "\" (keys: name, source, motion, clip, target, reference)");
+      if (!it.value().is_string() && !(it.key() == "clip" && it.value().is_number_integer()))
+        throw Error(path, which + ": \"" + it.key() + "\" must be a string");
+    }
     auto str = [&](const char* k) {
       return c.contains(k) && c[k].is_string() ? c[k].get<std::string>() : std::string();
     };
@@ -46,6 +58,9 @@ std::vector<Case> read_cases(const std::string& path) {
     if (k.name.empty()) k.name = "case " + std::to_string(i);
     if (k.source.empty() || k.target.empty())
       throw Error(path, "case " + std::to_string(i) + " needs \"source\" and \"target\"");
+    for (const Case& other : cases)
+      if (other.name == k.name)
+        throw Error(path, which + " repeats the name \"" + k.name + "\" (rows must be told apart)");
     cases.push_back(k);
   }
   if (cases.empty()) throw Error(path, "no cases");

@@ -9,6 +9,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 
 namespace tactile::cli {
 namespace {
@@ -119,6 +120,9 @@ int run(int argc, char** argv) {
     const Asset a = load_asset(skeleton);
     c = gen::make_character_for_skeleton(a, params, opt, map, &report, &notes);
   }
+  // A body of its own parameters is named after its file (what `tactile info` and the viewer
+  // then call it), not "custom".
+  if (params.name == "custom") c.name = std::filesystem::path(out).stem().string();
   save_glb(out, c, {});
   bar.finish();
   for (const auto& n : notes)

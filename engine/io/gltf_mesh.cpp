@@ -108,7 +108,7 @@ void build_mesh(const Context& ctx, const NodeGraph& graph, const SkeletonBuild&
                 Skin& skin) {
   const auto& m = *ctx.model;
   std::map<std::string, int> name_uses;
-  size_t unweighted = 0;
+  size_t unweighted = 0, weighed = 0;
   for (size_t ni = 0; ni < m.nodes.size(); ++ni) {
     const auto& node = m.nodes[ni];
     if (node.mesh < 0) continue;
@@ -249,6 +249,7 @@ void build_mesh(const Context& ctx, const NodeGraph& graph, const SkeletonBuild&
         if (use_skin) {
           auto& list = infl[v];
           const auto& gskin = m.skins[node.skin];
+          ++weighed;
           if (list.empty()) {
             ++unweighted;
             list.push_back({0, 1.0});
@@ -292,6 +293,10 @@ void build_mesh(const Context& ctx, const NodeGraph& graph, const SkeletonBuild&
         mesh.triangles.push_back({uint32_t(v0 + t[0]), uint32_t(v0 + t[1]), uint32_t(v0 + t[2])});
     }
   }
+  if (weighed > 0 && unweighted == weighed)
+    ctx.fail("every one of the " + std::to_string(weighed) +
+             " skinned vertices has zero weights (WEIGHTS_0 all 0): the mesh cannot follow the "
+             "skeleton");
   if (unweighted > 0)
     ctx.warn(std::to_string(unweighted) +
              " skinned vertices have no non-zero weight; bound to their skin's first joint");

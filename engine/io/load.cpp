@@ -22,7 +22,8 @@ Asset load_asset(const std::string& path, const LoadOptions& options) {
 
 const Motion& select_clip(const Asset& asset, const std::string& which) {
   const std::string& file = asset.character.source_path;
-  if (asset.clips.empty()) throw Error(file, "has no animation clips");
+  if (asset.clips.empty())
+    throw Error(file, "has no animation clips (take the motion from another file: --motion M)");
   if (which.empty()) return asset.clips.front();
   for (const auto& c : asset.clips)
     if (c.name == which) return c;

@@ -231,6 +231,20 @@ TEST_CASE("eval refuses a malformed cases file naming it", "[app]") {
   CHECK(run_command(tactile_cmd("eval --quiet --cases '" + dir.file("missing.json") + "'"), &log) ==
         1);
   CHECK(log.find("missing.json") != std::string::npos);
+  // A misspelt key would have measured against copy; two rows of one name could not be told
+  // apart: both refused before any work.
+  const std::string a = R"({"name": "a", "source": "s.glb", "target": "t.glb")";
+  for (const auto& [body, problem] :
+       {std::pair<std::string, std::string>{"[" + a + R"(, "refrence": "gt.bvh"}])",
+                                            "unknown key \"refrence\""},
+        {"[" + a + "}, " + a + "}]", "repeats the name \"a\""},
+        {"[" + a + R"(, "clip": [1]}])", "\"clip\" must be a string"}}) {
+    std::ofstream(dir.file("keys.json")) << body;
+    CHECK(run_command(tactile_cmd("eval --quiet --cases '" + dir.file("keys.json") + "'"), &log) ==
+          1);
+    INFO(log);
+    CHECK(log.find(problem) != std::string::npos);
+  }
 }
 
 TEST_CASE("eval and retarget measure the position error against a case's reference", "[app]") {

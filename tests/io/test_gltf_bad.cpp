@@ -213,6 +213,18 @@ TEST_CASE("positions not stored as floats are refused (quantized meshes are not 
   expect_error(dir.file("bytes.glb"), "not stored as floats");
 }
 
+TEST_CASE("skin weights that are all zero are refused", "[io]") {
+  // Every vertex went to the skin's first joint: a rigid body, no hands, and an error about
+  // 'no limb vertices' seconds later in the metrics.
+  TempDir dir;
+  auto g = tiny_character();
+  int w = g.doc["meshes"][0]["primitives"][0]["attributes"]["WEIGHTS_0"];
+  REQUIRE(g.doc["accessors"][w]["componentType"] == 5126);
+  overwrite(g, w, std::vector<float>(g.doc["accessors"][w]["count"].get<size_t>() * 4, 0.0f));
+  g.write_glb(dir.file("zero.glb"));
+  expect_error(dir.file("zero.glb"), "zero weights");
+}
+
 TEST_CASE("broken references and indices are errors", "[io]") {
   TempDir dir;
   {
