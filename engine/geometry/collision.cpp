@@ -164,6 +164,12 @@ struct CollisionDetector::Impl {
   Query query = Query::Intersect;
   double near_distance = 0;
   uint64_t generation = 0;
+  // Overlapping patch pairs of the current query, against a budget: a triangle soup (every
+  // triangle's box across the body) reports almost every pair of patches, and the exact tests
+  // would then run for minutes per frame. Over the budget the callbacks stop testing and run()
+  // throws.
+  std::atomic<size_t> patch_pairs_seen{0};
+  size_t patch_pair_budget = 0;
   std::mutex mutex;
   struct Buffer {
     std::vector<NearTrianglePair> pairs;
@@ -496,6 +502,8 @@ struct CollisionDetector::Impl {
 
   static void collide_cb(void* user, RTCCollision* c, unsigned int n) {
     Impl& s = *static_cast<Impl*>(user);
+    if (s.patch_pairs_seen.fetch_add(n, std::memory_order_relaxed) + n > 2 * s.patch_pair_budget)
+      return; // both orders are reported: twice the budget
     Buffer& out = s.thread_buffer();
     for (unsigned int i = 0; i < n; ++i)
       if (c[i].primID0 < c[i].primID1) // the self-collision reports both orders: keep one
@@ -525,8 +533,17 @@ struct CollisionDetector::Impl {
     generation = ++counter; // unique across detectors: stale thread slots never match
     buffers.clear();
     if (!triangles.empty()) {
+      patch_pairs_seen = 0;
+      patch_pair_budget = 200 * size_t(patch_count()) + 20000;
       rtcCollide(scene, scene, &Impl::collide_cb, this);
       check_embree("rtcCollide");
+      if (patch_pairs_seen > 2 * patch_pair_budget) {
+        buffers.clear();
+        throw Error("the mesh's triangles overlap far more than a body surface's (over " +
+                    std::to_string(patch_pair_budget * kPatch * kPatch) +
+                    " candidate pairs of its " + std::to_string(triangles.size()) +
+                    " triangles: a triangle soup, or parts scaled far beyond the body?)");
+      }
       // Pairs inside one patch (Embree does not pair a primitive with itself).
       parallel_for(
           patch_count(),

@@ -19,6 +19,20 @@
 
 namespace tactile {
 
+namespace {
+
+// Runs f; an error that names no file (a check deep in the geometry) gets `file` in front.
+template <class F> auto naming_file(const std::string& file, F&& f) {
+  try {
+    return f();
+  } catch (const Error& e) {
+    if (!e.file().empty() || std::string(e.what()).find(file) != std::string::npos) throw;
+    throw Error(file, e.what());
+  }
+}
+
+} // namespace
+
 struct Retargeter::Impl {
   const Character& source;
   const Character& target;
@@ -73,7 +87,9 @@ Retargeter::Retargeter(const Character& source, const Motion& motion, const Char
         [&progress, a, b](double f, const std::string& s) { return progress(a + (b - a) * f, s); };
   };
   if (source.has_mesh()) {
-    I.contacts = analyze_contacts(source, I.source_rig, clip, {}, sub(0.05, 0.75));
+    I.contacts = naming_file(source.source_path, [&] {
+      return analyze_contacts(source, I.source_rig, clip, {}, sub(0.05, 0.75));
+    });
     if (target.has_mesh()) {
       report_progress(progress, 0.75, "vertex correspondence");
       I.correspondence = compute_correspondence(I.source_rig, I.target_rig, {}, sub(0.75, 0.95));
@@ -92,7 +108,9 @@ Retargeter::Retargeter(const Character& source, const Motion& motion, const Char
                          "`tactile make-character --skeleton` to build a body for it)");
   }
   if (I.target_pairs.size() != size_t(clip.frames)) I.target_pairs.assign(clip.frames, {});
-  if (target.has_mesh()) I.detector = overlay_detector(target.mesh, I.target_rig);
+  if (target.has_mesh())
+    I.detector = naming_file(target.source_path,
+                             [&] { return overlay_detector(target.mesh, I.target_rig); });
   I.scale = solve_scale(I.target_rig.height);
   if (I.scale != 1.0f) {
     I.scaled_target = scaled_character(target, I.scale);

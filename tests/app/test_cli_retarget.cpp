@@ -110,7 +110,7 @@ TEST_CASE("retarget --fps resamples the written clip; the report says both rates
   CHECK(i["clips"][0]["fps"].get<double>() == 15.0);
 }
 
-TEST_CASE("--bvh-scale sets a BVH source's units where the warning says", "[app]") {
+TEST_CASE("retarget and contacts take --bvh-scale where the units warning says", "[app]") {
   // The bundled clap.bvh (centimetres, found automatically) read at 0.02 m per unit instead:
   // the warning says the scale was given.
   TempDir dir;

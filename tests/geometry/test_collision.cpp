@@ -301,6 +301,33 @@ TEST_CASE("collision: agrees with brute force on a random triangle soup", "[geom
   CHECK(d.intersecting() == brute_force(m));
 }
 
+TEST_CASE("collision: a soup of body-sized triangles is refused instead of tested for minutes",
+          "[geometry]") {
+  // 8000 triangles each spanning the volume: nearly every pair of boxes overlaps (32 million
+  // pairs; a 20k-triangle body in a bad pose has a few hundred thousand). A retarget onto such
+  // a file ran for minutes per frame.
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<float> u(0, 1);
+  Mesh m;
+  for (int t = 0; t < 8000; ++t) {
+    for (int k = 0; k < 3; ++k)
+      m.positions.push_back(Vec3(u(rng), u(rng), u(rng)));
+    m.triangles.push_back({uint32_t(3 * t), uint32_t(3 * t + 1), uint32_t(3 * t + 2)});
+  }
+  m.part.assign(m.positions.size(), 0);
+  CollisionDetector d(m);
+  d.update(m.positions);
+  CHECK_THROWS_WITH(d.intersecting(), Catch::Contains("overlap far more than a body surface"));
+  // Shrunk to small scattered triangles the same mesh is an ordinary query again.
+  for (int t = 0; t < 8000; ++t) {
+    const Vec3 c = m.positions[size_t(3 * t)];
+    for (int k = 0; k < 3; ++k)
+      m.positions[size_t(3 * t + k)] = c + 0.01f * (m.positions[size_t(3 * t + k)] - c);
+  }
+  d.update(m.positions);
+  CHECK_NOTHROW(d.intersecting());
+}
+
 TEST_CASE("collision: proximity of surfaces that touch without intersecting", "[geometry]") {
   // Two parallel grids 0.01 apart (a hand resting on a hip, schematically).
   Mesh m = make_plane(0.5f, 10, 0.0f);
