@@ -116,10 +116,13 @@ std::vector<Motion> read_animations(const Context& ctx, const NodeGraph& graph,
     const std::string name = anim.name.empty() ? "clip " + std::to_string(ai) : anim.name;
     const std::string what_clip = "animation '" + name + "'";
     std::vector<Track> tracks;
-    int outside = 0;
+    int outside = 0, morph = 0;
     for (size_t ci = 0; ci < anim.channels.size(); ++ci) {
       const auto& ch = anim.channels[ci];
-      if (ch.target_path == "weights") continue; // morph target weights: not part of a Motion
+      if (ch.target_path == "weights") { // morph target weights: not part of a Motion
+        ++morph;
+        continue;
+      }
       if (ch.target_node < 0 || size_t(ch.target_node) >= m.nodes.size()) {
         ctx.warn(what_clip + " channel " + std::to_string(ci) +
                  " has no valid target node; ignored");
@@ -175,6 +178,9 @@ std::vector<Motion> read_animations(const Context& ctx, const NodeGraph& graph,
     if (outside > 0)
       ctx.warn(what_clip + ": " + std::to_string(outside) +
                " channel(s) animate nodes outside the skeleton; ignored");
+    if (morph > 0)
+      ctx.warn(what_clip + ": " + std::to_string(morph) +
+               " channel(s) animate morph target weights, which are not read");
     if (tracks.empty()) {
       ctx.warn(what_clip + " animates no skeleton node; skipped");
       continue;
@@ -187,6 +193,9 @@ std::vector<Motion> read_animations(const Context& ctx, const NodeGraph& graph,
       t1 = std::max(t1, t.times.back());
       all_times.insert(all_times.end(), t.times.begin(), t.times.end());
     }
+    if (t1 - t0 < 1e-6 && all_times.size() > tracks.size())
+      ctx.warn(what_clip + " has several keys but all at one time (" + std::to_string(t0) +
+               " s): read as a single pose");
     const float fps = detect_fps(all_times);
     const double span = (t1 - t0) * fps;
     if (!(span < 1e6) || span * nj > 5e7)

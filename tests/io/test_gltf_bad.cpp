@@ -170,6 +170,32 @@ TEST_CASE("zero-frame and inconsistent animations are errors", "[io]") {
   }
 }
 
+TEST_CASE("animation content the reader drops is a warning", "[io]") {
+  TempDir dir;
+  auto has_warning = [](const Asset& a, const std::string& what) {
+    for (const auto& w : a.warnings)
+      if (w.find(what) != std::string::npos) return true;
+    return false;
+  };
+  {
+    auto g = tiny_character();
+    int in = g.doc["animations"][0]["samplers"][0]["input"];
+    overwrite(g, in, {0.0f, 0.0f, 0.0f}); // three keys, one time
+    g.write_glb(dir.file("onetime.glb"));
+    const Asset a = load_gltf(dir.file("onetime.glb"));
+    CHECK(a.clips.at(0).frames == 1);
+    CHECK(has_warning(a, "all at one time"));
+  }
+  {
+    auto g = tiny_character();
+    json ch = g.doc["animations"][0]["channels"][0];
+    ch["target"]["path"] = "weights";
+    g.doc["animations"][0]["channels"].push_back(ch);
+    g.write_glb(dir.file("morph.glb"));
+    CHECK(has_warning(load_gltf(dir.file("morph.glb")), "morph target weights"));
+  }
+}
+
 TEST_CASE("a uri that leaves the file's folder is refused", "[io]") {
   TempDir dir;
   std::filesystem::create_directories(dir.path / "sub");
