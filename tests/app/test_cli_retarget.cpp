@@ -167,7 +167,8 @@ TEST_CASE("retarget refuses bad settings and outputs without leaving a file", "[
         Bad{"--geodesic maybe", "geodesic"}, Bad{"--root-step -0.1", "root step"},
         Bad{"--root-pull 2", "root pull"}, Bad{"--redetect -3", "redetect"},
         Bad{"--root-weight -1", "root weight"}, Bad{"--fps 1e9", "fps must be at most 1000"},
-        Bad{"--iters 2000000000", "at most 10000"}}) {
+        Bad{"--iters 2000000000", "at most 10000"},
+        Bad{"--step 1e30", "step must be at most 10"}}) {
     std::string log;
     const int rc = run_command(tactile_cmd(retarget_args("optimize", out) + " " + b.extra), &log);
     INFO(b.extra << ": " << log);
