@@ -144,7 +144,9 @@ public:
     }
     // ffmpeg exits 0 when it cannot write the file's index at the end (a full disk: "Error
     // writing trailer ... No space left on device"): the file must be a whole MP4.
-    if (const std::string why = mp4_incomplete(tmp_); !why.empty()) {
+    // (MP4 and QuickTime are boxes; Matroska is EBML and not checked.)
+    const bool boxes = extension_of(final_) != ".mkv";
+    if (const std::string why = boxes ? mp4_incomplete(tmp_) : ""; !why.empty()) {
       std::string msg = tail_of_file(log_);
       abort_output();
       throw Error(final_, "the video was not written whole (" + why + ")" +
