@@ -28,42 +28,51 @@ std::atomic<bool> g_temp_used[kTempSlots];     // its path is written: the handl
 
 struct sigaction g_previous[3]; // SIGTERM, SIGHUP, SIGINT before ours
 constexpr int kCleanSignals[3] = {SIGTERM, SIGHUP, SIGINT};
+volatile sig_atomic_t g_in_handler = 0;
 
 extern "C" void remove_temps_and_die(int sig) {
-  for (int i = 0; i < kTempSlots; ++i)
-    if (g_temp_used[i].load()) ::unlink(g_temp_paths[i]);
-  for (int k = 0; k < 3; ++k) {
-    if (kCleanSignals[k] != sig) continue;
-    const struct sigaction& old = g_previous[k];
-    if (!(old.sa_flags & SA_SIGINFO) && old.sa_handler != SIG_DFL && old.sa_handler != SIG_IGN) {
-      old.sa_handler(sig); // whoever handled it before us (a test framework, an embedding app)
-      return;
+  const int saved_errno = errno;
+  if (!g_in_handler) { // a handler that chains back to ours must not loop
+    g_in_handler = 1;
+    for (int i = 0; i < kTempSlots; ++i)
+      if (g_temp_used[i].load()) ::unlink(g_temp_paths[i]);
+    for (int k = 0; k < 3; ++k) {
+      if (kCleanSignals[k] != sig) continue;
+      const struct sigaction& old = g_previous[k];
+      if (!(old.sa_flags & SA_SIGINFO) && old.sa_handler != SIG_DFL && old.sa_handler != SIG_IGN) {
+        old.sa_handler(sig); // whoever handled it before us (a test framework)
+        g_in_handler = 0;
+        errno = saved_errno;
+        return;
+      }
     }
   }
   std::signal(sig, SIG_DFL);
   std::raise(sig);
+  errno = saved_errno;
 }
 
-} // namespace
-
+// Puts our handler in front of whatever handles the signal now (again, when someone replaced
+// it since: a test framework sets its own per test). An ignored signal stays ignored.
 void install_temp_cleanup() {
   for (int k = 0; k < 3; ++k) {
     struct sigaction old {};
     if (::sigaction(kCleanSignals[k], nullptr, &old) != 0) continue;
-    if (old.sa_handler == SIG_IGN) continue; // ignored (nohup, a background job): stays so
-    if (old.sa_handler == remove_temps_and_die) continue; // already ours
+    if (old.sa_handler == SIG_IGN || old.sa_handler == remove_temps_and_die) continue;
     g_previous[k] = old;
     struct sigaction sa {};
     sa.sa_handler = remove_temps_and_die;
+    sa.sa_flags = SA_RESTART;
     sigemptyset(&sa.sa_mask);
     ::sigaction(kCleanSignals[k], &sa, nullptr);
   }
 }
 
+} // namespace
+
 ScopedTempFile::ScopedTempFile(const std::string& path) {
   if (path.size() >= kTempPathMax) return;
-  static const bool installed = (install_temp_cleanup(), true);
-  (void)installed;
+  install_temp_cleanup();
   for (int i = 0; i < kTempSlots; ++i) {
     bool expected = false;
     if (!g_temp_reserved[i].compare_exchange_strong(expected, true)) continue;
@@ -94,8 +103,13 @@ void write_both(const std::string& first_path, const std::function<void()>& writ
 
 bool is_special_file(const std::string& path) {
   std::error_code ec;
-  const fs::file_status st = fs::status(path, ec);
-  return !ec && fs::exists(st) && !fs::is_regular_file(st) && !fs::is_directory(st);
+  const fs::file_status link = fs::symlink_status(path, ec);
+  if (ec || !fs::exists(link)) return false;
+  if (fs::is_symlink(link)) { // /dev/stdout: never renamed over, whatever it points to
+    const fs::file_status st = fs::status(path, ec);
+    return !ec && !fs::is_directory(st);
+  }
+  return !fs::is_regular_file(link) && !fs::is_directory(link);
 }
 
 std::vector<unsigned char> read_file_bytes(const std::string& path) {
@@ -123,6 +137,11 @@ std::string extension_of(const std::string& path) {
 
 void check_writable(const std::string& path) {
   if (path.empty()) throw Error("output path is empty");
+  if (path == "/dev/stdout") return; // written through the open standard output
+  if (is_special_file(path)) {       // written in place: its folder (/dev) needs no write access
+    if (::access(path.c_str(), W_OK) != 0) throw Error(path, "output is not writable");
+    return;
+  }
   fs::path p(path);
   fs::path dir = p.parent_path();
   if (dir.empty()) dir = ".";
@@ -136,6 +155,12 @@ void check_writable(const std::string& path) {
 }
 
 void write_file_atomic(const std::string& path, const void* bytes, size_t size) {
+  if (path == "/dev/stdout") { // the process's own standard output, in order with its prints
+    const bool ok =
+        (size == 0 || std::fwrite(bytes, 1, size, stdout) == size) && std::fflush(stdout) == 0;
+    if (!ok) throw Error(path, std::string("write failed: ") + std::strerror(errno));
+    return;
+  }
   if (is_special_file(path)) { // a device or FIFO: written in place, never replaced
     FILE* f = std::fopen(path.c_str(), "wb");
     if (!f) throw Error(path, std::string("cannot open: ") + std::strerror(errno));

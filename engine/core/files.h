@@ -14,8 +14,9 @@ std::string read_file_text(const std::string& path);
 
 /// Writes `bytes` to `path` atomically. Throws tactile::Error naming the file when the folder
 /// is missing or unwritable; on failure nothing is left at `path` (an old file stays intact).
-/// A path that exists and is no regular file (/dev/null, /dev/stdout, a FIFO) is written
-/// directly, never replaced, and a failed write (/dev/full) throws.
+/// A path that exists and is no regular file (/dev/null, a FIFO) or is a symbolic link is
+/// written directly, never replaced, and a failed write (/dev/full) throws; "/dev/stdout" is
+/// written to the process's standard output, after what it printed before.
 void write_file_atomic(const std::string& path, const void* bytes, size_t size);
 void write_file_atomic(const std::string& path, const std::string& text);
 
@@ -25,7 +26,9 @@ void check_writable(const std::string& path);
 
 /// A temporary output file (a write in progress) removed when the process is ended by SIGTERM,
 /// SIGHUP or SIGINT before its owner renames or deletes it: registered while in scope. At most
-/// 16 at once are tracked (more are simply not cleaned up on a signal).
+/// 16 at once are tracked (more are simply not cleaned up on a signal). Each one puts the
+/// clean-up handler in front of the signal's current handler, which it then calls (or, for
+/// none, ends the process as the signal would); an ignored signal stays ignored.
 class ScopedTempFile {
 public:
   explicit ScopedTempFile(const std::string& path);
@@ -39,17 +42,14 @@ private:
 
 /// Runs `write_first` then `write_second` (each writes one output, e.g. a file and its report);
 /// when the second throws, the first's file is removed again (unless it is a device or FIFO)
-/// before the error goes on: a command never leaves half of its outputs.
+/// before the error goes on: a command never leaves half of its outputs. A file that was at
+/// first_path before is then gone too (the first write had replaced it).
 void write_both(const std::string& first_path, const std::function<void()>& write_first,
                 const std::function<void()>& write_second);
 
-/// Installs the handlers that remove ScopedTempFile paths on SIGTERM, SIGHUP and SIGINT, then
-/// hand the signal on to the handler before them (or end the process); an ignored signal stays
-/// ignored. The first ScopedTempFile calls it; a program that sets its own handlers afterwards
-/// calls it again to keep the clean-up.
-void install_temp_cleanup();
-
-/// True when `path` exists and is neither a regular file nor a folder (a device, a FIFO).
+/// True when `path` is written in place rather than replaced: it exists and is neither a
+/// regular file nor a folder (a device, a FIFO), or it is a symbolic link (/dev/stdout, which
+/// may point at a pipe, a terminal or the file a shell redirected to).
 bool is_special_file(const std::string& path);
 
 /// Lower-case extension with the dot, e.g. ".glb"; empty when none.

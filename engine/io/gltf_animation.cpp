@@ -69,7 +69,7 @@ Eigen::Vector4d sample(const Track& t, double time) {
 
 } // namespace
 
-float detect_fps(const std::vector<double>& key_times) {
+float detect_fps(const std::vector<double>& key_times, bool curves) {
   if (key_times.empty()) return 30.0f;
   const auto [lo, hi] = std::minmax_element(key_times.begin(), key_times.end());
   if (*hi - *lo < 1e-6) return 30.0f; // a single pose: no spacing to detect
@@ -92,7 +92,7 @@ float detect_fps(const std::vector<double>& key_times) {
   // low one (a clip written at 15 fps lies on the 30 fps grid too, and read at 30 it doubled its
   // frame count).
   for (float r : kCommonRates)
-    if (std::abs(raw - r) <= 0.03 * r && on_grid(r)) return r;
+    if (std::abs(raw - r) <= 0.03 * r && on_grid(r) && !(curves && r < 24)) return r;
   // Sparse keys (an animator's keys seconds apart) or off any grid: sampled at the first
   // film/video rate whose grid holds them, else near the spacing, else 30.
   for (float r : kSamplingRates)
@@ -196,7 +196,9 @@ std::vector<Motion> read_animations(const Context& ctx, const NodeGraph& graph,
     if (t1 - t0 < 1e-6 && all_times.size() > tracks.size())
       ctx.warn(what_clip + " has several keys but all at one time (" + std::to_string(t0) +
                " s): read as a single pose");
-    const float fps = detect_fps(all_times);
+    const bool curves = std::any_of(tracks.begin(), tracks.end(),
+                                    [](const Track& t) { return t.interp == Interp::Cubic; });
+    const float fps = detect_fps(all_times, curves);
     const double span = (t1 - t0) * fps;
     if (!(span < 1e6) || span * nj > 5e7)
       ctx.fail(what_clip + " lasts " + std::to_string(t1 - t0) + " s; too long to sample");

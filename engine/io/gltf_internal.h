@@ -89,7 +89,8 @@ std::vector<Motion> read_animations(const Context& ctx, const NodeGraph& graph,
 /// on whose frame grid every key lies (within 2% of a frame); for sparser keys the first of 24,
 /// 25, 30, 50, 60, 120 whose grid holds them, else the one of those within 3% of the spacing,
 /// else 120 when keys are denser than 120/s, else 30. A single pose (all keys at one time) gets
-/// 30.
-float detect_fps(const std::vector<double>& key_times);
+/// 30. With `curves` (a CUBICSPLINE channel: keys are curve points, the motion lies between
+/// them) no rate below 24 is taken from the spacing: keys on twos at 24 fps stay 24 fps.
+float detect_fps(const std::vector<double>& key_times, bool curves = false);
 
 } // namespace tactile::gltf

@@ -133,6 +133,9 @@ Vec3 skin_vertex(const Character& c, const std::vector<Mat4>& skinning, int v) {
 
 std::vector<float> display_scales(const std::vector<float>& heights) {
   constexpr float lo = 0.5f, hi = 5.0f; // body sizes in metres (as the retargeter's solve range)
+  // Drawn as they are unless clearly in other units: a 0.45 m creature or a 6 m giant keeps its
+  // size; 180 units (centimetres) or 0.018 do not.
+  constexpr float shown_lo = 0.1f, shown_hi = 20.0f;
   std::vector<float> inside;
   for (float h : heights)
     if (h >= lo && h <= hi) inside.push_back(h);
@@ -142,7 +145,8 @@ std::vector<float> display_scales(const std::vector<float>& heights) {
   const size_t m = inside.size() / 2;
   const float median = inside.size() % 2 ? inside[m] : 0.5f * (inside[m - 1] + inside[m]);
   for (size_t i = 0; i < heights.size(); ++i)
-    if (std::isfinite(heights[i]) && heights[i] > 0 && (heights[i] < lo || heights[i] > hi)) {
+    if (std::isfinite(heights[i]) && heights[i] > 0 &&
+        (heights[i] < shown_lo || heights[i] > shown_hi)) {
       // A power of ten first (a file in centimetres or millimetres keeps its real size).
       const float ten = std::pow(10.0f, std::round(std::log10(median / heights[i])));
       k[i] = ten * heights[i] >= lo && ten * heights[i] <= hi ? ten : median / heights[i];
@@ -153,7 +157,8 @@ std::vector<float> display_scales(const std::vector<float>& heights) {
 std::string display_scale_note(float scale, float height) {
   if (scale == 1.0f) return "";
   char buf[96];
-  std::snprintf(buf, sizeof buf, "drawn x%.3g, %.3g m tall", double(scale), double(height));
+  std::snprintf(buf, sizeof buf, "drawn x%.3g, %.3g units tall in its file", double(scale),
+                double(height));
   return buf;
 }
 

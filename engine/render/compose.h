@@ -72,15 +72,17 @@ void sample_pose(const Skeleton& s, const Motion* m, double t, std::vector<Trans
 /// Linear blend skinning of one vertex with skinning matrices (for line end points).
 Vec3 skin_vertex(const Character& c, const std::vector<Mat4>& skinning, int v);
 
-/// The size each track is drawn at, as a factor of its file's: 1 for every character of body
-/// size (0.5-5 units tall, metres), and for all when none is; a character outside that range
-/// beside one inside it (a file in centimetres, 180 units tall, next to one in metres) is drawn
-/// scaled by the power of ten nearest the median height of those inside (x0.01: 1.8 m), or to
-/// that median where the power of ten leaves the range, so both can be seen. Display only:
-/// figures, motion and output keep the file's units.
+/// The size each track is drawn at, as a factor of its file's: 1 for every character from 0.1 to
+/// 20 units tall (a small creature, a giant and every body keep their proportions), and for all
+/// when none is of body size (0.5-5 m); a character far outside that (a file in centimetres,
+/// 180 units tall) beside one of body size is drawn scaled by the power of ten nearest the
+/// median height of those of body size (x0.01: 1.8 m), or to that median where the power of
+/// ten leaves the body range, so both can be seen. Display only: figures, motion and output
+/// keep the file's units.
 std::vector<float> display_scales(const std::vector<float>& heights);
 
-/// The note a track drawn at scale k shows first ("drawn x0.01, 180 m tall"); "" for k = 1.
+/// The note a track drawn at scale k shows first ("drawn x0.01, 180 units tall in its file");
+/// "" for k = 1.
 std::string display_scale_note(float scale, float height);
 
 /// Grid shape for n cells in a w x h frame whose content has aspect `content_aspect`

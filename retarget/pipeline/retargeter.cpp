@@ -3,6 +3,7 @@
 #include "retarget/metrics/penetration_pairs.h"
 
 #include "engine/core/error.h"
+#include "engine/core/progress.h"
 #include "engine/geometry/geodesic.h"
 #include "engine/humanoid/humanoid.h"
 #include "retarget/canon/foot_ik.h"
@@ -25,6 +26,8 @@ namespace {
 template <class F> auto naming_file(const std::string& file, F&& f) {
   try {
     return f();
+  } catch (const Cancelled&) {
+    throw; // a cancellation stays one (the viewer and the CLI tell it from an error)
   } catch (const Error& e) {
     if (!e.file().empty() || std::string(e.what()).find(file) != std::string::npos) throw;
     throw Error(file, e.what());

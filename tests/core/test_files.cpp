@@ -24,6 +24,9 @@ TEST_CASE("a device is written in place: /dev/null takes it, /dev/full fails, bo
     CHECK(fs::is_character_file("/dev/full"));
   }
   CHECK(is_special_file("/dev/null"));
+  CHECK_NOTHROW(check_writable("/dev/null")); // its folder, /dev, need not be writable
+  if (fs::is_symlink(fs::symlink_status("/dev/stdout")))
+    CHECK(is_special_file("/dev/stdout")); // a link: written through, never renamed over
   CHECK_FALSE(is_special_file("/tmp"));
   CHECK_FALSE(is_special_file("/no/such/file"));
 }
@@ -59,7 +62,7 @@ TEST_CASE("a temporary output is removed when SIGTERM ends the process", "[core]
     const pid_t pid = ::fork();
     REQUIRE(pid >= 0);
     if (pid == 0) {
-      install_temp_cleanup(); // Catch2 set its own handlers for this test case after ours
+      // (Catch2 sets its own handlers for each test case; the guard puts ours in front.)
       { ScopedTempFile released(kept); } // renamed or deleted by its owner: not tracked any more
       ScopedTempFile guard(dropped);
       ::kill(::getpid(), sig);

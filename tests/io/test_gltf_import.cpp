@@ -483,6 +483,9 @@ TEST_CASE("frame rates are detected from key spacing", "[io]") {
   CHECK(gltf::detect_fps(grid(20, 93)) == 20.0f);
   CHECK(gltf::detect_fps(grid(48, 93)) == 48.0f);
   CHECK(gltf::detect_fps(grid(10, 5)) == 10.0f);
+  // Curve keys on twos (CUBICSPLINE at 24 fps, keyed every other frame) are sampled at 24.
+  CHECK(gltf::detect_fps(grid(12, 25), true) == 24.0f);
+  CHECK(gltf::detect_fps(grid(30, 40), true) == 30.0f);
   // An animator's sparse keys: sampled at a film rate whose grid holds them.
   CHECK(gltf::detect_fps({0.0, 0.5, 1.0, 2.0}) == 24.0f);
   CHECK(gltf::detect_fps({0.0, 0.2, 1.4, 3.0}) == 25.0f);

@@ -229,11 +229,13 @@ TEST_CASE("display scales: a character in other units is drawn at body size", "[
   near(display_scales({1.75f, 180.0f}), {1, 0.01f});    // centimetres
   near(display_scales({1.75f, 1.2f, 1750.0f}), {1, 1, 0.001f});
   near(display_scales({1.75f, 0.018f}), {1, 100});
-  near(display_scales({180.0f, 170.0f}), {1, 1});         // all in other units: as they are
-  near(display_scales({4.9f, 0.15f}), {1, 4.9f / 0.15f}); // x100 would be 15 m: the median
+  near(display_scales({180.0f, 170.0f}), {1, 1});             // all in other units: as they are
+  near(display_scales({4.9f, 0.0015f}), {1, 4.9f / 0.0015f}); // x10^4 would be 15 m: the median
+  near(display_scales({1.7f, 0.45f}), {1, 1});                // a small creature keeps its size
+  near(display_scales({1.7f, 6.0f}), {1, 1});                 // so does a giant
   near(display_scales({}), {});
   CHECK(display_scale_note(1.0f, 1.8f).empty());
-  CHECK(display_scale_note(0.01f, 180.0f) == "drawn x0.01, 180 m tall");
+  CHECK(display_scale_note(0.01f, 180.0f) == "drawn x0.01, 180 units tall in its file");
 
   // A box and its copy 100 times larger side by side: both drawn 1.6 m tall.
   auto box = std::make_shared<Character>(test::make_box_character(2));
@@ -261,7 +263,7 @@ TEST_CASE("display scales: a character in other units is drawn at body size", "[
   std::vector<std::string> texts;
   for (const Label& l : s.views[0].labels)
     texts.push_back(l.text);
-  CHECK(std::count(texts.begin(), texts.end(), "drawn x0.01, 160 m tall") == 1);
+  CHECK(std::count(texts.begin(), texts.end(), "drawn x0.01, 160 units tall in its file") == 1);
   CHECK(comp.tracks()[1].notes.empty()); // the note is drawn, not added to the track
 }
 
