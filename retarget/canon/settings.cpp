@@ -61,9 +61,11 @@ void validate(const RetargetSettings& s) {
   if (w.root_pull > 1) throw Error("root pull must be within 0..1");
   check("step", s.step);
   check("root step", s.root_step);
-  // Adam's learning rate in radians (optimize) or code units (ESO) per iteration: beyond 10 a
-  // step turns a joint round several times and the pose overflows.
-  if (s.step > 10) throw Error("step must be at most 10");
+  // optimize's Adam learning rate is radians per iteration: beyond 10 a step turns a joint
+  // round several times and the pose overflows. (ESO's alpha is in code units and ESO stops at
+  // its last finite iterate: any alpha is safe there.)
+  if (s.step > 10 && s.method != Method::NetworkEso)
+    throw Error("step must be at most 10 (network+eso takes any)");
   if (s.root_step > 10) throw Error("root step must be at most 10 (a fraction of the step)");
   check("fps", s.fps);
   if (s.fps > 1000) {

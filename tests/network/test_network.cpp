@@ -398,6 +398,7 @@ TEST_CASE("ESO decodes its best iterate by the true E_full(t)", "[network]") {
     // Both scored by the energy's own evaluator (pairs detected at the pose), same previous.
     RetargetSettings os = st;
     os.method = Method::Optimize;
+    os.step = 0; // the scorer only evaluates (optimize's step is capped at 10)
     FrameOptimizer scorer(s.target, s.trig, s.srig, os);
     FrameInputs fi = in[t];
     fi.previous = &prev;
