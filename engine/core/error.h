@@ -20,6 +20,25 @@ private:
   std::string file_;
 };
 
+/// Thrown when a progress callback asks long work to stop (engine/core/progress.h).
+class Cancelled : public Error {
+public:
+  Cancelled() : Error("cancelled") {}
+};
+
+/// Runs f; an Error that names no file (a check deep in the model or the geometry that does not
+/// know it) is thrown again with `file` in front. A cancellation stays one.
+template <class F> auto naming_file(const std::string& file, F&& f) {
+  try {
+    return f();
+  } catch (const Cancelled&) {
+    throw;
+  } catch (const Error& e) {
+    if (!e.file().empty() || std::string(e.what()).find(file) != std::string::npos) throw;
+    throw Error(file, e.what());
+  }
+}
+
 /// A length in metres for a message, in millimetres with one decimal ("38.0 mm").
 inline std::string millimetres(double metres) {
   char buf[48];

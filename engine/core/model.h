@@ -139,4 +139,9 @@ struct Asset {
   std::vector<std::string> warnings;
 };
 
+/// `c` scaled by k about the origin: vertex positions, every joint's rest translation, and the
+/// inverse bind matrices (their translation), so that its bind pose and any motion whose hips
+/// move k times as far skin to k times the original. Names, weights, parts are kept.
+Character scaled_character(const Character& c, float k);
+
 } // namespace tactile

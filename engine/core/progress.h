@@ -12,11 +12,6 @@ namespace tactile {
 /// Returns false to ask the work to stop.
 using ProgressFn = std::function<bool(double fraction, const std::string& stage)>;
 
-class Cancelled : public Error {
-public:
-  Cancelled() : Error("cancelled") {}
-};
-
 /// Calls fn (when set); throws Cancelled when it returns false.
 inline void report_progress(const ProgressFn& fn, double fraction, const std::string& stage) {
   if (fn && !fn(fraction, stage)) throw Cancelled();

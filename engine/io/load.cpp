@@ -8,15 +8,9 @@ namespace tactile {
 
 Asset load_asset(const std::string& path, const LoadOptions& options) {
   const std::string ext = extension_of(path);
-  try {
-    if (ext == ".glb" || ext == ".gltf") return load_gltf(path);
-    if (ext == ".bvh") return load_bvh(path, options);
-  } catch (const Error& e) {
-    // Every reading error names the file (a check deep in the model may not know it).
-    const std::string what = e.what();
-    if (!e.file().empty() || what.find(path) != std::string::npos) throw;
-    throw Error(path, what);
-  }
+  // Every reading error names the file (a check deep in the model may not know it).
+  if (ext == ".glb" || ext == ".gltf") return naming_file(path, [&] { return load_gltf(path); });
+  if (ext == ".bvh") return naming_file(path, [&] { return load_bvh(path, options); });
   throw Error(path, "unknown file type '" + ext + "' (expected .glb, .gltf or .bvh)");
 }
 

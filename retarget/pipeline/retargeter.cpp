@@ -3,7 +3,6 @@
 #include "retarget/metrics/penetration_pairs.h"
 
 #include "engine/core/error.h"
-#include "engine/core/progress.h"
 #include "engine/geometry/geodesic.h"
 #include "engine/humanoid/humanoid.h"
 #include "retarget/canon/foot_ik.h"
@@ -19,22 +18,6 @@
 #include <optional>
 
 namespace tactile {
-
-namespace {
-
-// Runs f; an error that names no file (a check deep in the geometry) gets `file` in front.
-template <class F> auto naming_file(const std::string& file, F&& f) {
-  try {
-    return f();
-  } catch (const Cancelled&) {
-    throw; // a cancellation stays one (the viewer and the CLI tell it from an error)
-  } catch (const Error& e) {
-    if (!e.file().empty() || std::string(e.what()).find(file) != std::string::npos) throw;
-    throw Error(file, e.what());
-  }
-}
-
-} // namespace
 
 struct Retargeter::Impl {
   const Character& source;

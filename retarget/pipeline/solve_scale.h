@@ -22,11 +22,6 @@ inline constexpr float kSolveHeightMin = 0.5f, kSolveHeightMax = 5.0f, kSolveHei
 /// one: nothing to scale), else kSolveHeight / height.
 float solve_scale(float height);
 
-/// `c` scaled by k about the origin: vertex positions, every joint's rest translation, and the
-/// inverse bind matrices (their translation), so that its bind pose and any motion whose hips
-/// move k times as far skin to k times the original. Names, weights, parts are kept.
-Character scaled_character(const Character& c, float k);
-
 /// Multiplies every pose's hips position by k (the canonical rotations are scale-free).
 void scale_hips(std::vector<CanonPose>& poses, float k);
 

@@ -239,14 +239,7 @@ TEST_CASE("display scales: a character in other units is drawn at body size", "[
 
   // A box and its copy 100 times larger side by side: both drawn 1.6 m tall.
   auto box = std::make_shared<Character>(test::make_box_character(2));
-  auto big = std::make_shared<Character>(*box);
-  for (Vec3& p : big->mesh.positions)
-    p *= 100.0f;
-  for (Transform& r : big->skeleton.rest)
-    r.translation *= 100.0f;
-  big->skin.inverse_bind.clear();
-  for (const auto& wm : big->skeleton.rest_world())
-    big->skin.inverse_bind.push_back(wm.inverse());
+  auto big = std::make_shared<Character>(scaled_character(*box, 100.0f));
   ComposeOptions o;
   o.layout = Layout::Row;
   Composer comp({test::make_track(box, {}, "box"), test::make_track(big, {}, "big")}, o);
@@ -287,14 +280,7 @@ TEST_CASE("grid cells share one scale: a smaller character is drawn smaller", "[
   // Each cell framed its own character to fill it, so a 1.3 m child was as tall as a 1.8 m
   // adult beside it and the same body differed between cells with different label blocks.
   auto big = std::make_shared<Character>(test::make_box_character(2));
-  auto small = std::make_shared<Character>(*big);
-  for (Vec3& p : small->mesh.positions)
-    p *= 0.5f;
-  for (Transform& r : small->skeleton.rest)
-    r.translation *= 0.5f;
-  small->skin.inverse_bind.clear();
-  for (const auto& wm : small->skeleton.rest_world())
-    small->skin.inverse_bind.push_back(wm.inverse());
+  auto small = std::make_shared<Character>(scaled_character(*big, 0.5f));
   Track a = test::make_track(big, {}, "big"), b = test::make_track(small, {}, "small"),
         c = test::make_track(big, {}, "big again");
   c.notes = {"pen 0.1  contact err 0.2", "foot acc 1.0  pos err 0"};
