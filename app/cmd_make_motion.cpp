@@ -25,10 +25,15 @@ int run(int argc, char** argv) {
   bool quiet = false, no_annotation = false;
   ArgParser p("make-motion",
               "--character C.glb --motion NAME --out OUT.glb|OUT.bvh [--annotation OUT.json]",
-              "Authors a motion on the character C (any skeleton the humanoid mapper maps, in\n"
-              "a T-pose facing +Z; e.g. from tactile make-character). Contacts are placed on\n"
-              "C's own surface: on C, annotated vertex pairs are within 5 mm and no hand\n"
-              "sinks deeper than 5 mm. 30 fps.\n"
+              "Authors a motion on the character C (any skeleton the humanoid mapper maps; e.g.\n"
+              "from tactile make-character). A bind pose other than a T-pose facing +Z (an\n"
+              "A-pose, a figure facing +X) is aligned to one first, and the motion plays\n"
+              "facing the character's own forward; feet of an IK rig (under the root) follow\n"
+              "the legs. Contacts are placed on C's own surface: on C, annotated vertex pairs\n"
+              "are within 5 mm and at the contact poses no hand sinks deeper than 4 mm (at\n"
+              "1.75 m; scaled with C's height). The summary's max hand depth covers every\n"
+              "frame, with the frame. A contact C cannot make (out of its arm's reach, a hand\n"
+              "that sinks into the body wherever it touches) is refused, saying so. 30 fps.\n"
               "Motions: " +
                   motion_list() +
                   ".\n"
@@ -66,6 +71,11 @@ int run(int argc, char** argv) {
                            "so it needs a skinned character (.glb/.gltf)");
   ProgressBar bar("make-motion", quiet);
   const gen::AuthoredMotion am = gen::make_motion(a.character, motion, bar.callback());
+  // The annotation is checked against the motion before anything is written.
+  const gen::AnnotationCheck ch = gen::check_annotation(a.character, am.motion, am.annotation);
+  if (!ch.problem.empty())
+    throw Error(character, "the authored motion's contact annotation is inconsistent (" +
+                               ch.problem + "); nothing written");
   // The motion, then its annotation: when either fails, neither stays.
   const std::string json = am.annotation.to_json().dump() + "\n";
   write_both(
@@ -74,12 +84,14 @@ int run(int argc, char** argv) {
         if (!annotation.empty()) write_file_atomic(annotation, json);
       });
   bar.finish();
-  const gen::AnnotationCheck ch = gen::check_annotation(a.character, am.motion, am.annotation);
   std::printf("wrote %s: '%s' on '%s', %d frames @ %g fps (%.2f s), %d contact frames, %d "
-              "pairs, max pair distance %.2f mm, max hand depth %.2f mm\n",
+              "pairs, max pair distance %.2f mm, max hand depth %.2f mm%s\n",
               out.c_str(), motion.c_str(), a.character.name.c_str(), am.motion.frames,
               double(am.motion.fps), double(am.motion.duration()), ch.contact_frames, ch.pairs,
-              1000.0 * ch.max_pair_distance, 1000.0 * ch.max_hand_depth);
+              1000.0 * ch.max_pair_distance, 1000.0 * ch.max_hand_depth,
+              ch.max_hand_depth > 0
+                  ? (" (frame " + std::to_string(ch.worst_depth_frame) + ")").c_str()
+                  : "");
   if (!annotation.empty()) std::printf("wrote %s\n", annotation.c_str());
   return 0;
 }

@@ -116,6 +116,8 @@ AnnotationCheck check_annotation(const Character& c, const Motion& m, const Moti
     HandSet hs{h, std::vector<char>(s.size(), 0), std::vector<char>(s.size(), 1)};
     hs.probe[h] = 1;
     hs.into[h] = hs.into[fa] = 0;
+    for (int j = s.parents[h]; j >= 0 && j != fa; j = s.parents[j])
+      hs.into[j] = 0; // a wrist bone between the forearm and the hand
     for (int j = h + 1; j < s.size(); ++j) {
       int p = j;
       while (p >= 0 && p != h)
@@ -155,7 +157,12 @@ AnnotationCheck check_annotation(const Character& c, const Motion& m, const Moti
           r.problem = "frame " + std::to_string(f) + ": vertex index out of range";
           return r;
         }
-        if (q.group(p.hand_vertex) != hj || q.group(p.other_vertex) != oj) {
+        // The hand vertex may be on a finger (a fist weighted to its finger bones).
+        const int hg = q.group(p.hand_vertex);
+        const bool in_hand = hg >= 0 && std::any_of(hands.begin(), hands.end(), [&](auto& hs) {
+                               return hs.hand == hj && hs.probe[hg];
+                             });
+        if (!in_hand || q.group(p.other_vertex) != oj) {
           r.problem = "frame " + std::to_string(f) + ": pair (" + std::to_string(p.hand_vertex) +
                       ", " + std::to_string(p.other_vertex) + ") is not in groups " + e.hand +
                       " / " + e.other;

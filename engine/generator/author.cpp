@@ -99,6 +99,9 @@ Author::Author(const Character& c) : rig_(c), query_(c) {
         p = s.parents[p];
       if (p == h.joint) h.probe[j] = 1, h.others[j] = 0;
     }
+    // The forearm and any joint between it and the hand (a wrist bone) are not "the body".
+    for (int j = h.joint; j >= 0 && j != h.forearm; j = s.parents[j])
+      h.others[j] = 0;
     h.others[h.forearm] = 0;
     h.palm_normal_rest = Vec3(0, -1, 0);
     h.finger_rest = (rig_.rest_position(h.joint) - rig_.rest_position(h.forearm)).normalized();
@@ -106,14 +109,16 @@ Author::Author(const Character& c) : rig_(c), query_(c) {
     // (20 % to 60 % of the hand length from the wrist): a flat palm touches there first.
     const Vec3 wrist = rig_.rest_position(h.joint);
     float length = 0;
+    // The hand's vertices: those of the hand joint and of its children (a fist or mitten may
+    // be weighted to finger bones only).
+    auto in_hand = [&](int v) { return query_.group(v) >= 0 && h.probe[query_.group(v)]; };
     for (int v = 0; v < c.mesh.vertex_count(); ++v)
-      if (query_.group(v) == h.joint)
-        length = std::max(length, (c.mesh.positions[v] - wrist).dot(h.finger_rest));
+      if (in_hand(v)) length = std::max(length, (rig_.rest_mesh()[v] - wrist).dot(h.finger_rest));
     if (length <= 0) throw Error(c.source_path, "the hand has no skinned vertices");
     float best = -std::numeric_limits<float>::max();
     for (int v = 0; v < c.mesh.vertex_count(); ++v) {
-      if (query_.group(v) != h.joint) continue;
-      const Vec3 d = c.mesh.positions[v] - wrist;
+      if (!in_hand(v)) continue;
+      const Vec3 d = rig_.rest_mesh()[v] - wrist;
       const float along = d.dot(h.finger_rest);
       if (along < 0.2f * length || along > 0.6f * length) continue;
       // Prefer the middle across the palm a little (ties on a flat palm).
@@ -157,6 +162,18 @@ int Author::surface_vertex(const Pose& p, const Vec3& origin, const Vec3& dir,
   const auto js = joints_of(rig_, parts);
   const auto mask = query_.mask(js);
   auto hit = query_.raycast(origin, dir, mask);
+  auto joint_mask = mask;
+  if (!hit.found) {
+    // A part that owns no triangle of its own (its skin weights shared with its neighbours, no
+    // vertex at 0.5 or more): the ray may meet the parts next to it in the skeleton.
+    const Skeleton& sk = character().skeleton;
+    for (int j = 0; j < sk.size(); ++j)
+      if (!mask[j] &&
+          ((sk.parents[j] >= 0 && mask[sk.parents[j]]) ||
+           std::any_of(js.begin(), js.end(), [&](int k) { return sk.parents[k] == j; })))
+        joint_mask[j] = 1;
+    hit = query_.raycast(origin, dir, joint_mask);
+  }
   if (!hit.found)
     throw Error(character().source_path, "could not find the body surface for a contact target");
   const auto& tri = character().mesh.triangles[hit.triangle];
@@ -164,7 +181,7 @@ int Author::surface_vertex(const Pose& p, const Vec3& origin, const Vec3& dir,
   float bd = std::numeric_limits<float>::max();
   for (uint32_t v : tri) {
     int g = query_.group(int(v));
-    if (g < 0 || !mask[g]) continue;
+    if (g < 0 || !joint_mask[g]) continue;
     float d = (query_.positions()[v] - hit.point).squaredNorm();
     if (d < bd) bd = d, best = int(v);
   }
@@ -190,8 +207,7 @@ float Author::place_palm_at(Pose& p, Side s, const Vec3& point, const Vec3& n_su
   f.normalize();
   const Quat dh = frame_rotation(h.palm_normal_rest, h.finger_rest, n_palm, f);
   const Vec3 target = point + n_surf.normalized() * standoff;
-  const Vec3 offset =
-      dh * (character().mesh.positions[h.palm_vertex] - rig_.rest_position(h.joint));
+  const Vec3 offset = dh * (rig_.rest_mesh()[h.palm_vertex] - rig_.rest_position(h.joint));
   Vec3 wrist = target - offset;
   float err = 0;
   for (int it = 0; it < 12; ++it) {
@@ -232,7 +248,7 @@ std::vector<ContactEntry> Author::contact(const Pose& p, Side s, const std::vect
   Vec3 lo = Vec3::Constant(1e9f), hi = Vec3::Constant(-1e9f);
   std::vector<int> hv, ov;
   for (int v = 0; v < int(P.size()); ++v)
-    if (query_.group(v) == h.joint) {
+    if (query_.group(v) >= 0 && h.probe[query_.group(v)]) {
       hv.push_back(v);
       lo = lo.cwiseMin(P[v]);
       hi = hi.cwiseMax(P[v]);
@@ -312,20 +328,62 @@ bool Author::deepest(const Pose& p, Side s, const std::vector<char>& into, Deepe
 }
 
 std::vector<ContactEntry> Author::touch(Pose& p, Side s, int tv, const Vec3& finger_hint,
-                                        const Vec3& pole, const std::vector<int>& others) const {
+                                        const Vec3& pole, const std::vector<int>& others,
+                                        float* reach_gap) const {
   const Hand& h = hand(s);
   const Vec3 n0 = normal(p, tv); // the hand keeps the orientation of the first target
   const float standoff = 0.0006f * scale();
+  // The touched part always counts (a ray may have met a neighbour of the parts asked for).
+  std::vector<int> parts = others;
+  if (query_.group(tv) >= 0 &&
+      std::find(parts.begin(), parts.end(), query_.group(tv)) == parts.end())
+    parts.push_back(query_.group(tv));
   int hv = h.palm_vertex, target = tv;
+  float first_gap = 0;
+  struct Round {
+    Pose pose;
+    float depth; // of the hand's deepest vertex into the body (0 when none within reach)
+  };
+  std::vector<Round> rounds;
   for (int round = 0; round < 6; ++round) {
+    float gap = 0;
     for (int it = 0; it < 3; ++it)
-      place_palm_at(p, s, vertex(p, target), n0, finger_hint, pole, standoff, hv);
+      gap = place_palm_at(p, s, vertex(p, target), n0, finger_hint, pole, standoff, hv);
+    if (round == 0) first_gap = gap;
     Deepest d;
-    if (!deepest(p, s, h.others, d) || d.distance >= -0.0015f * scale()) break;
+    const bool near = deepest(p, s, h.others, d);
+    rounds.push_back({p, near ? std::max(0.0f, -d.distance) : 0.0f});
+    if (!near || d.distance >= -0.0015f * scale()) break;
     hv = d.hand_vertex;
     target = d.other_vertex;
   }
-  return contact(p, s, others);
+  if (reach_gap) *reach_gap = first_gap;
+  try {
+    return contact(p, s, parts);
+  } catch (const Error&) {
+    // Driving each round's deepest vertex onto the body can cycle between vertices on a
+    // coarse or curved mesh and end on a pose without a touching pair: take the shallowest
+    // round that has one.
+    std::vector<size_t> order(rounds.size());
+    for (size_t k = 0; k < order.size(); ++k)
+      order[k] = k;
+    std::stable_sort(order.begin(), order.end(),
+                     [&](size_t x, size_t y) { return rounds[x].depth < rounds[y].depth; });
+    for (size_t k : order) {
+      try {
+        auto entries = contact(rounds[k].pose, s, parts);
+        p = rounds[k].pose;
+        return entries;
+      } catch (const Error&) {
+      }
+    }
+    if (first_gap > 0.002f * scale())
+      throw Error(character().source_path,
+                  "could not place the " + character().skeleton.names[h.joint] +
+                      " contact: the target is out of the arm's reach (the hand stays " +
+                      millimetres(first_gap) + " short of it)");
+    throw;
+  }
 }
 
 void Author::compute_idle() {
@@ -358,7 +416,7 @@ void Author::compute_idle() {
   for (Canon a : {Canon::LeftForeArm, Canon::RightForeArm})
     if (rig_.joint(a) >= 0) arm_mask[rig_.joint(a)] = 1;
   const float need = 0.012f * scale();
-  for (float down = 78.0f; down >= 40.0f; down -= 3.0f) {
+  for (float down = 78.0f; down >= 30.0f; down -= 3.0f) {
     Pose p = arm_pose(down);
     query_.set_pose(world(p));
     float clear = 1e9f;

@@ -84,7 +84,8 @@ public:
   /// Skinned position of vertex v in pose p.
   Vec3 vertex(const Pose& p, int v) const;
   /// The body vertex (group in `parts`) nearest the first hit of a ray on those parts in pose
-  /// p. Throws tactile::Error when the ray misses.
+  /// p; when the ray misses those parts, on them and their skeleton neighbours (parent,
+  /// children). Throws tactile::Error when it misses those too.
   int surface_vertex(const Pose& p, const Vec3& origin, const Vec3& dir,
                      const std::vector<Canon>& parts) const;
   /// Posed unit normal of vertex v.
@@ -121,8 +122,12 @@ public:
   /// Places the palm on a body vertex; while another hand vertex sinks more than 1.5 mm
   /// (scaled) into the body, that vertex becomes the contact vertex, driven onto the nearest
   /// body vertex (so the touching points are mesh vertices); returns the contact entries.
+  /// The target vertex's own part is always one of `others`. When the last round has no
+  /// touching pair, the shallowest round that has one is taken. *reach_gap receives how far the
+  /// palm vertex stayed from the target in the first round (> 0: out of the arm's reach).
   std::vector<ContactEntry> touch(Pose& p, Side s, int target_vertex, const Vec3& finger_hint,
-                                  const Vec3& pole, const std::vector<int>& others) const;
+                                  const Vec3& pole, const std::vector<int>& others,
+                                  float* reach_gap = nullptr) const;
 
 private:
   Rig rig_;

@@ -27,17 +27,18 @@ FootGeom foot_geometry(const Author& a, Side side) {
   g.toe = rig.joint(L ? Canon::LeftToeBase : Canon::RightToeBase);
   g.ankle = rig.rest_position(g.foot);
   const Character& c = a.character();
+  const std::vector<Vec3>& rest = rig.rest_mesh();
   float floor = 1e9f;
   for (int v = 0; v < c.mesh.vertex_count(); ++v)
-    if (c.skin.joints[v][0] == g.foot) floor = std::min(floor, c.mesh.positions[v].y());
+    if (c.skin.joints[v][0] == g.foot) floor = std::min(floor, rest[v].y());
   int heel = -1;
   for (int v = 0; v < c.mesh.vertex_count(); ++v) {
-    const Vec3& p = c.mesh.positions[v];
+    const Vec3& p = rest[v];
     if (c.skin.joints[v][0] != g.foot || p.y() > floor + 0.004f * a.scale()) continue;
-    if (heel < 0 || p.z() < c.mesh.positions[heel].z()) heel = v;
+    if (heel < 0 || p.z() < rest[heel].z()) heel = v;
   }
   if (heel < 0) throw Error(c.source_path, "cannot find the heel of the foot");
-  g.heel = c.mesh.positions[heel];
+  g.heel = rest[heel];
   g.ball = g.toe >= 0 ? rig.rest_position(g.toe)
                       : Vec3(g.ankle.x(), floor, g.ankle.z() + 0.13f * a.scale());
   return g;

@@ -84,8 +84,8 @@ void check_depth(const Author& a, const Pose& p, const char* what) {
     float d = a.hand_depth(p, s);
     if (d > 0.004f * a.scale())
       throw Error(a.character().source_path, std::string("could not place the ") + what +
-                                                 " contact: a hand sinks " +
-                                                 millimetres(d) + " into the body");
+                                                 " contact: a hand sinks " + millimetres(d) +
+                                                 " into the body");
   }
 }
 
@@ -97,9 +97,19 @@ void clap(const Author& a, Timeline& tl, int claps) {
   // Meeting point in front of the chest.
   const Vec3 chest = joint_pos(a, idle, Canon::Spine2) + Vec3(0, 0.08f * s, 0);
   int front = a.surface_vertex(idle, chest, Vec3::UnitZ(), {Canon::Spine2, Canon::Spine1});
-  const Vec3 meet(0, chest.y(), a.vertex(idle, front).z() + 0.27f * s);
+  Vec3 meet(0, chest.y(), a.vertex(idle, front).z() + 0.27f * s);
   const Vec3 fingers(0, 0.45f, 1.0f);
   const Vec3 pole_l(1, -1, -0.3f), pole_r(-1, -1, -0.3f);
+  // Arms too short for that (a broad chest, a chibi): the hands meet nearer the chest, down
+  // to 12 cm (scaled) in front of it.
+  for (float z = 0.27f * s; z >= 0.12f * s; z -= 0.02f * s) {
+    meet.z() = a.vertex(idle, front).z() + z;
+    Pose p = idle;
+    const float d =
+        std::max(a.place_palm_at(p, Side::Left, meet, Vec3::UnitX(), fingers, pole_l),
+                 a.place_palm_at(p, Side::Right, meet, -Vec3::UnitX(), fingers, pole_r));
+    if (d < 0.002f * s) break;
+  }
   auto both = [&](float gap, float standoff, int hv_l, int hv_r) {
     Pose p = idle;
     a.place_palm_at(p, Side::Left, meet + Vec3(gap, 0, 0), Vec3::UnitX(), fingers, pole_l, standoff,
@@ -123,8 +133,11 @@ void clap(const Author& a, Timeline& tl, int claps) {
   }
   const Pose open = both(0.09f * s, 0, hv_l, hv_r);
   const Pose raised = both(0.16f * s, 0, hv_l, hv_r);
-  const int right_hand = a.rig().need(Canon::RightHand);
-  auto contacts = a.contact(closed, Side::Left, {right_hand});
+  // The right hand and its fingers.
+  std::vector<int> right_hand;
+  for (int j = 0; j < int(right_probe.size()); ++j)
+    if (right_probe[j]) right_hand.push_back(j);
+  auto contacts = a.contact(closed, Side::Left, right_hand);
   check_depth(a, closed, "clap");
   tl.move(raised, 0.75f);
   for (int k = 0; k < claps; ++k) {
@@ -146,19 +159,36 @@ void hands_on_hips(const Author& a, Timeline& tl) {
   // skeletons whose pelvis joint sits low (CC_Base) would otherwise aim at the thighs.
   const float legs_y =
       std::max(joint_pos(a, idle, Canon::LeftUpLeg).y(), joint_pos(a, idle, Canon::RightUpLeg).y());
-  const float y = std::max(hips.y() + 0.55f * (spine.y() - hips.y()), legs_y + 0.085f * s);
+  const float y0 = std::max(hips.y() + 0.55f * (spine.y() - hips.y()), legs_y + 0.085f * s);
   const Vec3 fingers(0, -0.7f, 0.7f);
-  Pose contact = idle;
-  std::vector<ContactEntry> all;
   const auto others = joints_of(
       a.rig(), {Canon::Hips, Canon::Spine, Canon::Spine1, Canon::LeftUpLeg, Canon::RightUpLeg});
+  Pose contact;
+  std::vector<ContactEntry> all;
   int tv[2];
-  for (int k = 0; k < 2; ++k) {
-    const Side side = k == 0 ? Side::Left : Side::Right;
-    const float sx = k == 0 ? 1.0f : -1.0f;
-    tv[k] = a.surface_vertex(idle, Vec3(0, y, hips.z()), Vec3(sx, 0, 0.15f),
-                             {Canon::Hips, Canon::Spine});
-    all = join(all, a.touch(contact, side, tv[k], fingers, Vec3(sx, 0, -0.5f), others));
+  auto place = [&](float y) {
+    contact = idle;
+    all.clear();
+    for (int k = 0; k < 2; ++k) {
+      const Side side = k == 0 ? Side::Left : Side::Right;
+      const float sx = k == 0 ? 1.0f : -1.0f;
+      tv[k] = a.surface_vertex(idle, Vec3(0, y, hips.z()), Vec3(sx, 0, 0.15f),
+                               {Canon::Hips, Canon::Spine});
+      all = join(all, a.touch(contact, side, tv[k], fingers, Vec3(sx, 0, -0.5f), others));
+    }
+    check_depth(a, contact, "hands-on-hips");
+  };
+  // Arms too short for the hips at that height (or a waist too coarse there): the hands go
+  // higher, up to the spine joint's height.
+  const float y1 = std::max(y0, spine.y());
+  for (int k = 0;; ++k) {
+    const float y = y0 + float(k) * 0.02f * s;
+    try {
+      place(std::min(y, y1));
+      break;
+    } catch (const Error&) {
+      if (y >= y1) throw;
+    }
   }
   Pose approach = contact;
   for (int k = 0; k < 2; ++k) {
@@ -166,7 +196,6 @@ void hands_on_hips(const Author& a, Timeline& tl) {
     approach = approach_pose(a, approach, k == 0 ? Side::Left : Side::Right, tv[k], fingers,
                              Vec3(sx, 0, -0.5f), 0.07f * s);
   }
-  check_depth(a, contact, "hands-on-hips");
   tl.move(approach, 0.9f);
   tl.move(contact, 0.45f);
   tl.hold(1.3f, all);
@@ -230,10 +259,9 @@ void hands_on_knees(const Author& a, Timeline& tl) {
   const float s = a.scale();
   const Pose& idle = a.idle();
   const float leg = rig.rest_position(Canon::Hips).y();
-  // Bend more until both hands can reach the knees.
-  Pose body;
-  for (float bend = 40.0f; bend <= 75.0f; bend += 5.0f) {
-    body = idle;
+  // The body bent forward by `bend` degrees, knees bent to keep the feet planted.
+  auto bent = [&](float bend) {
+    Pose body = idle;
     body.hips_offset = Vec3(0, -0.14f * leg, -0.07f * leg);
     rig.set_deltas(body, {{Canon::Hips, axis_angle(Vec3::UnitX(), 0.45f * bend)},
                           {Canon::Spine, axis_angle(Vec3::UnitX(), 0.7f * bend)},
@@ -246,33 +274,57 @@ void hands_on_knees(const Author& a, Timeline& tl) {
       Vec3 ankle = rig.rest_position(L ? Canon::LeftFoot : Canon::RightFoot);
       rig.solve_leg(body, side, ankle, Vec3(L ? 0.15f : -0.15f, 0, 1), Quat::Identity());
     }
+    return body;
+  };
+  // Bend more until both hands can reach the knees.
+  Pose body;
+  float bend = 40.0f;
+  for (; bend <= 75.0f; bend += 5.0f) {
+    body = bent(bend);
     // Reach: shoulder to knee against the arm length.
     const Vec3 sh = joint_pos(a, body, Canon::LeftArm), kn = joint_pos(a, body, Canon::LeftLeg);
     const float arm = rig.bone_length(Canon::LeftArm, Canon::LeftForeArm) +
                       rig.bone_length(Canon::LeftForeArm, Canon::LeftHand);
     if ((kn - sh).norm() < 0.92f * arm) break;
   }
-  Pose contact = body;
+  bend = std::min(bend, 75.0f);
+  Pose contact;
   std::vector<ContactEntry> all;
   std::vector<int> tvs;
   const Vec3 fingers_down(0, -1, 0.35f);
-  for (Side side : {Side::Left, Side::Right}) {
-    const bool L = side == Side::Left;
-    const Vec3 hip = joint_pos(a, body, L ? Canon::LeftUpLeg : Canon::RightUpLeg);
-    const Vec3 knee = joint_pos(a, body, L ? Canon::LeftLeg : Canon::RightLeg);
-    const Vec3 axis = (knee - hip).normalized();
-    const Vec3 origin = knee - axis * (0.07f * leg);
-    Vec3 up_front = Vec3(0, 0.5f, 1) - axis * axis.dot(Vec3(0, 0.5f, 1));
-    int tv = a.surface_vertex(
-        body, origin, up_front,
-        {L ? Canon::LeftUpLeg : Canon::RightUpLeg, L ? Canon::LeftLeg : Canon::RightLeg});
-    tvs.push_back(tv);
-    const Vec3 pole(L ? 1.0f : -1.0f, 0.3f, -0.4f);
-    auto others = joints_of(
-        rig, {L ? Canon::LeftUpLeg : Canon::RightUpLeg, L ? Canon::LeftLeg : Canon::RightLeg});
-    all = join(all, a.touch(contact, side, tv, fingers_down, pole, others));
+  auto place = [&] {
+    contact = body;
+    all.clear();
+    tvs.clear();
+    for (Side side : {Side::Left, Side::Right}) {
+      const bool L = side == Side::Left;
+      const Vec3 hip = joint_pos(a, body, L ? Canon::LeftUpLeg : Canon::RightUpLeg);
+      const Vec3 knee = joint_pos(a, body, L ? Canon::LeftLeg : Canon::RightLeg);
+      const Vec3 axis = (knee - hip).normalized();
+      const Vec3 origin = knee - axis * (0.07f * leg);
+      Vec3 up_front = Vec3(0, 0.5f, 1) - axis * axis.dot(Vec3(0, 0.5f, 1));
+      int tv = a.surface_vertex(
+          body, origin, up_front,
+          {L ? Canon::LeftUpLeg : Canon::RightUpLeg, L ? Canon::LeftLeg : Canon::RightLeg});
+      tvs.push_back(tv);
+      const Vec3 pole(L ? 1.0f : -1.0f, 0.3f, -0.4f);
+      auto others = joints_of(
+          rig, {L ? Canon::LeftUpLeg : Canon::RightUpLeg, L ? Canon::LeftLeg : Canon::RightLeg});
+      all = join(all, a.touch(contact, side, tv, fingers_down, pole, others));
+    }
+    check_depth(a, contact, "hands-on-knees");
+  };
+  // Short arms for their legs (the reach test above is a guess): bend further, up to 90 degrees.
+  for (;;) {
+    try {
+      place();
+      break;
+    } catch (const Error&) {
+      if (bend >= 90.0f) throw;
+      bend += 5.0f;
+      body = bent(bend);
+    }
   }
-  check_depth(a, contact, "hands-on-knees");
   Pose approach = contact;
   for (int k = 0; k < 2; ++k) {
     const bool L = k == 0;

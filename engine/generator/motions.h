@@ -15,8 +15,17 @@
 // jump: crouch, push off, ballistic flight (feet leave the ground), landing, recovery.
 // Foot flags say when the heel / the ball of each foot is on the ground and still.
 //
+// Real characters (proportions unlike the generator's): when the first target is out of
+// reach the hands go higher on the waist (hands-on-hips, up to the spine joint), meet nearer
+// the chest (clap, down to 12 cm out) or the body bends further (hands-on-knees, up to 90
+// degrees); a hand is its joint and every joint below it (fingers, a fist weighted to them), a
+// wrist bone between forearm and hand is not body to sink into; a ray that misses the part it
+// aims at (no vertex owned by it) tries its skeleton neighbours. Bundled characters never take
+// these paths (their motions are the same bytes as before them).
+//
 // Deterministic; the character needs the canonical joints (any skeleton the humanoid mapper
-// maps, in a T-pose with palms down, +Y up, facing +Z).
+// maps; rig.h aligns other bind poses and facings to the T-pose with palms down, +Y up,
+// facing +Z, and undoes the turn on output).
 #pragma once
 
 #include "engine/core/model.h"

@@ -79,7 +79,58 @@ Rig::Rig(const Character& character) : c_(&character) {
   } else {
     map_ = map_humanoid(s);
   }
-  auto rw = s.rest_world();
+  // Authoring needs the T-pose facing +Z: align an A-pose or a turned character (the legs and
+  // clavicles as they are; bones within 3 degrees untouched, so a T-pose stays bit for bit).
+  rest_local_ = s.rest;
+  rest_mesh_ = character.mesh.positions;
+  std::vector<Mat4> rw = s.rest_world();
+  // Limb joints that do not hang from their canonical parent (an IK rig's feet under the root):
+  // they follow that parent rigidly, as its child would.
+  detached_.assign(s.size(), -1);
+  for (int k = 0; k < kCanonCount; ++k) {
+    const int j = map_.joint[k], cp = kCanonParent[k] >= 0 ? map_.joint[kCanonParent[k]] : -1;
+    if (j < 0 || cp < 0 || k == ci(Canon::Hips)) continue;
+    int a = s.parents[j];
+    while (a >= 0 && a != cp)
+      a = s.parents[a];
+    if (a == cp) continue;
+    detached_[j] = cp;
+  }
+  detached_rel_.assign(s.size(), Mat4::Identity());
+  for (int j = 0; j < s.size(); ++j)
+    if (detached_[j] >= 0) detached_rel_[j] = rw[detached_[j]].inverse() * rw[j];
+  if (map_.has(Canon::Hips)) {
+    AlignOptions o;
+    o.arms_only = true;
+    o.shoulders = false;
+    o.min_degrees = 3.0f;
+    StandardPose sp = align_to_standard_pose(s, map_, s.rest, o);
+    if (sp.changed) {
+      aligned_ = true;
+      facing_ = sp.facing;
+      rest_local_ = std::move(sp.local);
+      rw = std::move(sp.world);
+      // Detached joints turn and swing with the joint they follow.
+      for (int j = 0; j < s.size(); ++j) {
+        if (detached_[j] < 0) continue;
+        rw[j] = rw[detached_[j]] * detached_rel_[j];
+        const int pj = s.parents[j];
+        const Quat pr = pj >= 0 ? rot_of(rw[pj]) : Quat::Identity();
+        rest_local_[j].rotation = (pr.conjugate() * rot_of(rw[j])).normalized();
+        for (int k = j + 1; k < s.size(); ++k)
+          if (s.parents[k] >= 0 && detached_[k] < 0)
+            rw[k] = rw[s.parents[k]] * rest_local_[k].matrix();
+      }
+      for (int v = 0; v < character.mesh.vertex_count(); ++v)
+        rest_mesh_[v] = skin_vertex(character, v, rw);
+    }
+    const int parent = s.parents[joint(Canon::Hips)];
+    if (parent >= 0) {
+      const Mat3 m = rw[parent].block<3, 3>(0, 0);
+      hips_offset_to_local_ = m.inverse();
+      hips_parent_rotation_ = rot_of(rw[parent]).toRotationMatrix();
+    }
+  }
   rest_pos_.resize(s.size());
   rest_rot_.resize(s.size());
   for (int j = 0; j < s.size(); ++j) {
@@ -103,7 +154,7 @@ float Rig::bone_length(Canon from, Canon to) const {
 
 Pose Rig::rest_pose() const {
   Pose p;
-  for (const auto& t : c_->skeleton.rest)
+  for (const auto& t : rest_local_)
     p.local.push_back(t.rotation);
   return p;
 }
@@ -113,11 +164,26 @@ void Rig::world(const Pose& p, std::vector<Mat4>& out) const {
   out.resize(s.size());
   const int hips = joint(Canon::Hips);
   for (int j = 0; j < s.size(); ++j) {
-    Transform t = s.rest[j];
+    Transform t = rest_local_[j];
     t.rotation = p.local[j];
-    if (j == hips) t.translation += p.hips_offset;
+    if (j == hips) t.translation += hips_offset_to_local_ * p.hips_offset;
     Mat4 l = t.matrix();
     out[j] = s.parents[j] < 0 ? l : Mat4(out[s.parents[j]] * l);
+  }
+  // Detached joints sit where the joint they follow carries them (their rotation as posed).
+  for (int j = 0; j < s.size(); ++j) {
+    if (detached_[j] < 0) continue;
+    out[j].block<3, 1>(0, 3) = (out[detached_[j]] * detached_rel_[j]).block<3, 1>(0, 3);
+    for (int k = j + 1; k < s.size(); ++k)
+      if (s.parents[k] >= 0 && detached_[k] < 0) {
+        bool below = false;
+        for (int a = s.parents[k]; a >= 0 && !below; a = s.parents[a])
+          below = a == j;
+        if (!below) continue;
+        Transform t = rest_local_[k];
+        t.rotation = p.local[k];
+        out[k] = out[s.parents[k]] * t.matrix();
+      }
   }
 }
 
@@ -217,11 +283,44 @@ Motion Rig::to_motion(const std::vector<Pose>& frames, float fps, const std::str
   Motion m = Motion::rest_pose(s, int(frames.size()), fps);
   m.name = name;
   const int hips = joint(Canon::Hips);
+  // Undo the alignment's turn about +Y at the hips: the world pose turns back about the hips'
+  // rest position, i.e. in the parent's frame the hips' rotation and offset are pre-rotated.
+  const Mat3 back = facing_.conjugate().toRotationMatrix();
+  const Quat turn_local(Mat3(hips_parent_rotation_.transpose() * back * hips_parent_rotation_));
   for (int f = 0; f < m.frames; ++f)
     for (int j = 0; j < s.size(); ++j) {
       m.rotation(f, j) = frames[f].local[j];
-      if (j == hips) m.translation(f, j) = s.rest[j].translation + frames[f].hips_offset;
+      if (j == hips) {
+        m.rotation(f, j) =
+            aligned_ ? (turn_local * frames[f].local[j]).normalized() : frames[f].local[j];
+        const Vec3 offset = aligned_ ? Vec3(back * frames[f].hips_offset) : frames[f].hips_offset;
+        m.translation(f, j) = rest_local_[j].translation + hips_offset_to_local_ * offset;
+      }
     }
+  // Detached joints: their local transform from where world() puts them (turned back with the
+  // rest), relative to their parent in the written motion.
+  if (std::any_of(detached_.begin(), detached_.end(), [](int a) { return a >= 0; })) {
+    Mat4 back = Mat4::Identity();
+    if (aligned_) {
+      const Vec3 c = rest_pos_[hips];
+      back.block<3, 3>(0, 0) = facing_.conjugate().toRotationMatrix();
+      back.block<3, 1>(0, 3) = c - facing_.conjugate() * c;
+    }
+    std::vector<Mat4> aligned_world, out_world;
+    for (int f = 0; f < m.frames; ++f) {
+      world(frames[f], aligned_world);
+      forward_kinematics(s, m, f, out_world);
+      for (int j = 0; j < s.size(); ++j) {
+        if (detached_[j] < 0) continue;
+        const int pj = s.parents[j];
+        const Mat4 parent = pj >= 0 ? out_world[pj] : Mat4::Identity();
+        const Transform t = Transform::from_matrix(parent.inverse() * back * aligned_world[j]);
+        m.rotation(f, j) = t.rotation;
+        m.translation(f, j) = t.translation;
+        forward_kinematics(s, m, f, out_world);
+      }
+    }
+  }
   return m;
 }
 

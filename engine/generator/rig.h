@@ -2,12 +2,16 @@
 // the pose operations motions are written with: world-space rotation deltas relative to the
 // T-pose, analytic two-bone IK for arms and legs with an anatomical hinge, FK.
 //
-// A Pose holds a local rotation per skeleton joint plus a translation offset of the hips (in
-// the hips' parent frame); joints outside the humanoid map keep their rest rotation. "Delta"
-// rotations are world-space: the joint's world rotation becomes delta * rest_world_rotation,
-// so an identity delta is the T-pose orientation whatever the skeleton's local frames are.
-// Conventions of the bind pose (checked loosely): +Y up, facing +Z, left = +X, T-pose with
-// palms down.
+// A Pose holds a local rotation per skeleton joint plus a world-space translation offset of
+// the hips; joints outside the humanoid map keep their rest rotation. "Delta" rotations are
+// world-space: the joint's world rotation becomes delta * rest_world_rotation, so an identity
+// delta is the T-pose orientation whatever the skeleton's local frames are.
+// The rest pose motions are written against is a T-pose facing +Z, left = +X, +Y up, palms
+// down: a bind pose that differs (an A-pose, a character facing +X) is first aligned to it
+// (align_to_standard_pose: turned at the hips, upper arms and forearms swung to +-X), and the
+// turn is undone in to_motion, so the motion plays facing the character's own forward.
+// A limb joint that does not hang from its canonical parent (the feet of an IK rig, children of
+// the root) follows that parent rigidly as if it did; to_motion writes its translation.
 #pragma once
 
 #include "engine/core/model.h"
@@ -45,8 +49,12 @@ public:
   /// Bone length from a canonical joint to the next one down the chain (e.g. Arm -> ForeArm).
   float bone_length(Canon from, Canon to) const;
 
-  /// The rest pose.
+  /// The rest pose (the bind pose, aligned to the T-pose facing +Z when it was not one).
   Pose rest_pose() const;
+  /// The mesh's vertex positions in that rest pose.
+  const std::vector<Vec3>& rest_mesh() const { return rest_mesh_; }
+  /// Whether the bind pose was aligned (turned, or arms swung).
+  bool aligned() const { return aligned_; }
   /// World matrices of a pose.
   void world(const Pose& p, std::vector<Mat4>& out) const;
   /// Sets joint j's local rotation so that its world rotation is `world_rotation`, given the
@@ -76,8 +84,18 @@ private:
                       const Vec3& hinge_rest, const Quat& end_delta, float twist_share) const;
   const Character* c_;
   HumanoidMap map_;
+  std::vector<Transform> rest_local_; ///< the rest pose, skeleton-local
+  std::vector<Vec3> rest_mesh_;
   std::vector<Vec3> rest_pos_;
   std::vector<Quat> rest_rot_;
+  Quat facing_ = Quat::Identity(); ///< the turn the alignment applied about +Y at the hips
+  bool aligned_ = false;
+  /// Per joint: the canonical parent a limb joint follows when it does not hang from it (an IK
+  /// rig's foot under the root), else -1; and its rest transform relative to that parent.
+  std::vector<int> detached_;
+  std::vector<Mat4> detached_rel_;
+  Mat3 hips_parent_rotation_ = Mat3::Identity(); ///< rotation of the hips' parent (rest, world)
+  Mat3 hips_offset_to_local_ = Mat3::Identity(); ///< world offset -> hips' parent frame
   float height_ = 0;
 };
 

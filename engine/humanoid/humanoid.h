@@ -108,4 +108,24 @@ struct BindPose {
 BindPose classify_bind_pose(const Skeleton& s, const HumanoidMap& m);
 const char* to_string(BindPoseKind k);
 
+/// The standard reference pose retargeting and authoring work in: a pose of the skeleton turned
+/// about +Y at the hips so that the character's left is +X (it faces +Z), then its limb bones
+/// (clavicle, upper arm, forearm -> +-X; thigh, shin -> -Y) swung onto those directions
+/// (shortest arc, twist kept); spine, neck, head, hands and feet keep their shape.
+struct AlignOptions {
+  bool arms_only = false; ///< leave the legs as they are
+  bool shoulders = true;  ///< swing the clavicles too
+  /// Leave the facing and each bone as they are when within this many degrees of the standard
+  /// (0: always turn and swing).
+  float min_degrees = 0.0f;
+};
+struct StandardPose {
+  std::vector<Transform> local;   ///< the aligned pose, skeleton-local
+  std::vector<Mat4> world;        ///< its world matrices
+  Quat facing = Quat::Identity(); ///< the turn applied about +Y at the hips
+  bool changed = false;           ///< a turn or a swing was applied
+};
+StandardPose align_to_standard_pose(const Skeleton& s, const HumanoidMap& map,
+                                    std::vector<Transform> local, const AlignOptions& o = {});
+
 } // namespace tactile

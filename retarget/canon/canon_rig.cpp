@@ -32,39 +32,6 @@ Mat4 rigid(const Quat& r, const Vec3& t) {
   return m;
 }
 
-void fk_local(const Skeleton& s, const std::vector<Transform>& local, std::vector<Mat4>& world) {
-  forward_kinematics(s, local, world);
-}
-
-// Rotates joint k's world frame by r about its own position, keeping the rest of the pose's
-// local transforms (children follow).
-void rotate_joint_world(const Skeleton& s, std::vector<Transform>& local,
-                        const std::vector<Mat4>& world, int k, const Quat& r) {
-  Vec3 p = pos_of(world[k]);
-  Mat4 turned = rigid(r, p - r * p) * world[k];
-  Mat4 parent = s.parents[k] >= 0 ? world[s.parents[k]] : Mat4::Identity();
-  Transform t = Transform::from_matrix(parent.inverse() * turned);
-  local[k].rotation = t.rotation;
-  local[k].translation = t.translation;
-}
-
-struct Limb {
-  Canon joint, child;
-  Vec3 dir;
-};
-const Limb kLimbs[] = {
-    {Canon::LeftShoulder, Canon::LeftArm, Vec3(1, 0, 0)},
-    {Canon::LeftArm, Canon::LeftForeArm, Vec3(1, 0, 0)},
-    {Canon::LeftForeArm, Canon::LeftHand, Vec3(1, 0, 0)},
-    {Canon::RightShoulder, Canon::RightArm, Vec3(-1, 0, 0)},
-    {Canon::RightArm, Canon::RightForeArm, Vec3(-1, 0, 0)},
-    {Canon::RightForeArm, Canon::RightHand, Vec3(-1, 0, 0)},
-    {Canon::LeftUpLeg, Canon::LeftLeg, Vec3(0, -1, 0)},
-    {Canon::LeftLeg, Canon::LeftFoot, Vec3(0, -1, 0)},
-    {Canon::RightUpLeg, Canon::RightLeg, Vec3(0, -1, 0)},
-    {Canon::RightLeg, Canon::RightFoot, Vec3(0, -1, 0)},
-};
-
 float dist(const std::array<Vec3, kCanonCount>& p, Canon a, Canon b) {
   return (p[ci(a)] - p[ci(b)]).norm();
 }
@@ -114,34 +81,10 @@ CanonRig build_canon_rig(const Character& c, const HumanoidMap& map,
 
   std::vector<Transform> local = reference ? *reference : s.rest;
   if (int(local.size()) != s.size()) throw Error(c.source_path, "reference pose size mismatch");
-  std::vector<Mat4> world;
-  fk_local(s, local, world);
-
-  // 1. Facing: turn about +Y at the hips so the character's left (LeftUpLeg - RightUpLeg, or
-  //    the shoulders when legs are missing) points along +X.
-  {
-    Vec3 left = pos_of(world[map[Canon::LeftUpLeg]]) - pos_of(world[map[Canon::RightUpLeg]]);
-    Vec3 left2 = pos_of(world[map[Canon::LeftArm]]) - pos_of(world[map[Canon::RightArm]]);
-    left.y() = 0;
-    left2.y() = 0;
-    if (left.norm() < 0.3f * left2.norm()) left = left2;
-    if (left.norm() > 1e-6f) {
-      // A turn by atan2(z, x) about +Y maps (x, 0, z) onto (|left|, 0, 0).
-      Quat r(Eigen::AngleAxisf(std::atan2(left.z(), left.x()), Vec3::UnitY()));
-      rotate_joint_world(s, local, world, map[Canon::Hips], r);
-      fk_local(s, local, world);
-    }
-  }
-  // 2. Limbs: swing each bone onto the standard T-pose direction.
-  for (const Limb& l : kLimbs) {
-    int j = map[l.joint], ch = map[l.child];
-    if (j < 0 || ch < 0) continue;
-    Vec3 d = pos_of(world[ch]) - pos_of(world[j]);
-    if (d.norm() < 1e-6f) continue;
-    Quat r = Quat::FromTwoVectors(d.normalized(), l.dir);
-    rotate_joint_world(s, local, world, j, r);
-    fk_local(s, local, world);
-  }
+  // Facing turned to +Z, limb bones swung to the standard T-pose (humanoid.h).
+  StandardPose standard = align_to_standard_pose(s, map, std::move(local));
+  local = std::move(standard.local);
+  std::vector<Mat4> world = std::move(standard.world);
   rig.aligned_local = local;
   rig.aligned_world = world;
 

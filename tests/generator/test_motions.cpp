@@ -5,7 +5,9 @@
 #include "engine/core/kinematics.h"
 #include "engine/generator/character.h"
 #include "engine/generator/motions.h"
+#include "engine/generator/rig.h"
 #include "engine/humanoid/humanoid.h"
+#include "engine/io/io.h"
 #include "tests/support.h"
 
 #include <map>
@@ -265,4 +267,207 @@ TEST_CASE("hands-on-hips from slim copied onto bulky sinks into the hips", "[gen
   const AnnotationCheck on_bulky = check_annotation(bulky, copy, none, 0.08f);
   CHECK(on_slim.max_hand_depth <= 0.005f);
   CHECK(on_bulky.max_hand_depth > 0.01f);
+}
+
+// ---------------------------------------------------------------- rigs unlike the generator's
+
+namespace {
+
+// World rotation of a matrix whose columns may carry scale.
+Quat world_rotation(const Mat4& m) {
+  Mat3 r = m.block<3, 3>(0, 0);
+  for (int i = 0; i < 3; ++i)
+    r.col(i).normalize();
+  return Quat(r).normalized();
+}
+
+// The character re-bound in another pose: `pose` edits world rotations of joints (parents
+// first), the skinned mesh becomes the bind mesh, the inverse binds follow.
+Character rebound(const Character& c, const std::vector<std::pair<Canon, Quat>>& turns) {
+  Character r = c;
+  Skeleton& s = r.skeleton;
+  std::vector<Transform> local = s.rest;
+  std::vector<Mat4> world;
+  forward_kinematics(s, local, world);
+  for (const auto& [joint, q] : turns) {
+    const int j = ci(joint), p = s.parents[j];
+    const Quat pr = p >= 0 ? world_rotation(world[p]) : Quat::Identity();
+    local[j].rotation = (pr.conjugate() * q * world_rotation(world[j])).normalized();
+    forward_kinematics(s, local, world);
+  }
+  for (int v = 0; v < r.mesh.vertex_count(); ++v)
+    r.mesh.positions[v] = skin_vertex(c, v, world);
+  s.rest = local;
+  for (int j = 0; j < s.size(); ++j)
+    r.skin.inverse_bind[j] = world[j].inverse();
+  r.mesh.compute_normals();
+  return r;
+}
+
+// World positions of every joint of a motion, turned by `turn` about the point `about`.
+std::vector<Vec3> joints_turned(const Skeleton& s, const Motion& m, const Quat& turn,
+                                const Vec3& about) {
+  auto p = joint_positions_all(s, m);
+  for (Vec3& x : p)
+    x = turn * (x - about) + about;
+  return p;
+}
+
+float max_distance(const std::vector<Vec3>& a, const std::vector<Vec3>& b) {
+  REQUIRE(a.size() == b.size());
+  float d = 0;
+  for (size_t i = 0; i < a.size(); ++i)
+    d = std::max(d, (a[i] - b[i]).norm());
+  return d;
+}
+
+} // namespace
+
+TEST_CASE("an A-pose character facing +X is authored as the T-pose one, facing its forward",
+          "[generator]") {
+  const Character& t = source();
+  // Upper arms 40 degrees down (an A-pose), then the whole figure turned to face +X.
+  const Quat turn(Eigen::AngleAxisf(float(M_PI) / 2, Vec3::UnitY()));
+  const Character a = rebound(t, {{Canon::LeftArm, Quat(Eigen::AngleAxisf(-0.7f, Vec3::UnitZ()))},
+                                  {Canon::RightArm, Quat(Eigen::AngleAxisf(0.7f, Vec3::UnitZ()))},
+                                  {Canon::Hips, turn}});
+  REQUIRE(classify_bind_pose(a.skeleton, map_humanoid(a.skeleton)).kind == BindPoseKind::APose);
+  const Vec3 hips = a.skeleton.rest_world()[ci(Canon::Hips)].block<3, 1>(0, 3);
+  for (const char* name : {"hands-on-hips", "clap", "walk"}) {
+    INFO(name);
+    const AuthoredMotion& ref = authored(name);
+    const AuthoredMotion am = make_motion(a, name);
+    REQUIRE(am.motion.frames == ref.motion.frames);
+    // The same motion in the world, turned with the character (to float rounding).
+    CHECK(max_distance(joint_positions_all(a.skeleton, am.motion),
+                       joints_turned(t.skeleton, ref.motion, turn, hips)) < 1e-3f);
+    const AnnotationCheck ch = check_annotation(a, am.motion, am.annotation);
+    CHECK(ch.problem.empty());
+    CHECK(ch.contact_frames == check_annotation(t, ref.motion, ref.annotation).contact_frames);
+    CHECK(ch.max_pair_distance <= 0.005f);
+    CHECK(ch.max_hand_depth <= 0.005f);
+  }
+  // The walk goes the way the character faces: +X.
+  const AuthoredMotion walk = make_motion(a, "walk");
+  auto w = joint_positions_all(a.skeleton, walk.motion);
+  const int nj = a.skeleton.size();
+  const Vec3 d = w[size_t(walk.motion.frames - 1) * nj + ci(Canon::Hips)] - w[ci(Canon::Hips)];
+  CHECK(d.x() > 1.5f);
+  CHECK(std::abs(d.z()) < 0.05f);
+}
+
+TEST_CASE("fists weighted to finger bones and feet under the root (an IK rig) are authored",
+          "[generator]") {
+  const Character& t = source();
+  Character c = t;
+  Skeleton& s = c.skeleton;
+  // A fist joint under each hand owns all of the hand's skin (as a mitten or fist mesh does).
+  for (Canon hand : {Canon::LeftHand, Canon::RightHand}) {
+    const int h = ci(hand);
+    s.names.push_back(std::string(kCanonName[h]) + "Fist");
+    s.parents.push_back(h);
+    Transform tr;
+    tr.translation = Vec3(hand == Canon::LeftHand ? 0.03f : -0.03f, 0, 0);
+    s.rest.push_back(tr);
+    c.skin.inverse_bind.push_back(Mat4::Identity());
+    const int fist = s.size() - 1;
+    for (auto& js : c.skin.joints)
+      for (auto& j : js)
+        if (j == h) j = fist;
+  }
+  // The feet hang from the hips instead of the shins, where an IK rig's controls sit.
+  auto rw = s.rest_world();
+  for (Canon foot : {Canon::LeftFoot, Canon::RightFoot}) {
+    const int f = ci(foot);
+    s.parents[f] = ci(Canon::Hips);
+    s.rest[f] = Transform::from_matrix(rw[ci(Canon::Hips)].inverse() * rw[f]);
+  }
+  rw = s.rest_world();
+  for (int j = 0; j < s.size(); ++j)
+    c.skin.inverse_bind[j] = rw[j].inverse();
+  REQUIRE_NOTHROW(s.validate());
+  for (const char* name : {"clap", "hands-on-hips", "walk", "hands-on-knees"}) {
+    INFO(name);
+    const AuthoredMotion& ref = authored(name);
+    const AuthoredMotion am = make_motion(c, name);
+    REQUIRE(am.motion.frames == ref.motion.frames);
+    // The canonical joints move exactly as on the plain rig: the feet follow the shins.
+    auto a = joint_positions_all(s, am.motion), b = joint_positions_all(t.skeleton, ref.motion);
+    float d = 0;
+    for (int f = 0; f < am.motion.frames; ++f)
+      for (int k = 0; k < kCanonCount; ++k)
+        d = std::max(d,
+                     (a[size_t(f) * s.size() + k] - b[size_t(f) * t.skeleton.size() + k]).norm());
+    CHECK(d < 1e-3f);
+    const AnnotationCheck ch = check_annotation(c, am.motion, am.annotation);
+    CHECK(ch.problem.empty());
+    CHECK(ch.max_hand_depth <= 0.005f);
+    if (is_contact_motion(name)) {
+      CHECK(ch.contact_frames >= 4);
+      CHECK(ch.max_pair_distance <= 0.005f);
+    }
+  }
+}
+
+TEST_CASE("motions on the shared characters: A-pose, IK feet, fists, wrist bones", "[generator]") {
+  REQUIRE_SHARED_DATA();
+  struct Case {
+    const char* file;
+    const char* motion;
+  };
+  // Each exercises one rig trait: the male base mesh is an A-pose facing +X; the Barbarian has
+  // a wrist bone between forearm and hand; the Monk's fists are weighted to finger bones and its
+  // feet hang from the root; the mannequin's arms are short for a clap 27 cm out and for its
+  // knees at a 75 degree bend.
+  const Case cases[] = {
+      {"characters/male_base_mesh/male_base_mesh.glb", "hands-on-hips"},
+      {"characters/male_base_mesh/male_base_mesh.glb", "walk"},
+      {"characters/kaykit_adventurers/Barbarian.glb", "hands-on-hips"},
+      {"characters/quaternius_rpg_monk/Monk.gltf", "hand-on-chest"},
+      {"characters/quaternius_rpg_monk/Monk.gltf", "walk"},
+      {"characters/gdquest_mannequiny/mannequiny-0.3.0.glb", "clap"},
+      {"characters/gdquest_mannequiny/mannequiny-0.3.0.glb", "hands-on-knees"},
+      {"characters/cesium_man/CesiumMan.glb", "hand-on-head"},
+  };
+  for (const Case& k : cases) {
+    INFO(k.file << " " << k.motion);
+    const Asset asset = load_asset(test::data_path(k.file));
+    const Character& c = asset.character;
+    const float scale = c.height() / 1.75f;
+    const AuthoredMotion am = make_motion(c, k.motion);
+    const AnnotationCheck ch = check_annotation(c, am.motion, am.annotation);
+    INFO(ch.problem);
+    CHECK(ch.problem.empty());
+    if (is_contact_motion(k.motion)) {
+      CHECK(ch.contact_frames >= 4);
+      CHECK(ch.max_pair_distance <= 0.005f * scale);
+      CHECK(ch.max_hand_depth <= 0.005f * scale);
+      continue;
+    }
+    // A walk travels the way the character faces (left x up), its feet leaving the ground.
+    const HumanoidMap map = map_humanoid(c.skeleton);
+    const auto rest = c.skeleton.rest_world();
+    Vec3 left = rest[map[Canon::LeftUpLeg]].block<3, 1>(0, 3) -
+                rest[map[Canon::RightUpLeg]].block<3, 1>(0, 3);
+    left.y() = 0;
+    const Vec3 forward = left.normalized().cross(Vec3::UnitY());
+    auto w = joint_positions_all(c.skeleton, am.motion);
+    const int nj = c.skeleton.size(), last = am.motion.frames - 1;
+    Vec3 travel = w[size_t(last) * nj + map[Canon::Hips]] - w[map[Canon::Hips]];
+    travel.y() = 0;
+    CHECK(travel.norm() > 1.5f * scale);
+    CHECK(travel.normalized().dot(forward) > 0.98f);
+    float lo = 1e9f, hi = -1e9f;
+    for (int f = 0; f <= last; ++f) {
+      const float y = w[size_t(f) * nj + map[Canon::LeftFoot]].y();
+      lo = std::min(lo, y);
+      hi = std::max(hi, y);
+    }
+    CHECK(hi - lo > 0.05f * scale);
+  }
+  // What a character cannot do is refused, saying why.
+  const Asset barbarian =
+      load_asset(test::data_path("characters/kaykit_adventurers/Barbarian.glb"));
+  CHECK_THROWS_WITH(make_motion(barbarian.character, "hand-on-head"),
+                    Catch::Contains("Barbarian.glb") && Catch::Contains("out of the arm's reach"));
 }

@@ -1,0 +1,91 @@
+#include "engine/core/kinematics.h"
+#include "engine/humanoid/humanoid.h"
+
+#include <cmath>
+
+namespace tactile {
+namespace {
+
+Vec3 position(const Mat4& m) {
+  return m.block<3, 1>(0, 3);
+}
+
+// Rotates joint k's world frame by r about its own position, keeping the rest of the pose's
+// local transforms (children follow).
+void rotate_joint_world(const Skeleton& s, std::vector<Transform>& local,
+                        const std::vector<Mat4>& world, int k, const Quat& r) {
+  const Vec3 p = position(world[k]);
+  Mat4 turn = Mat4::Identity();
+  turn.block<3, 3>(0, 0) = r.toRotationMatrix();
+  turn.block<3, 1>(0, 3) = p - r * p;
+  const Mat4 turned = turn * world[k];
+  const Mat4 parent = s.parents[k] >= 0 ? world[s.parents[k]] : Mat4::Identity();
+  const Transform t = Transform::from_matrix(parent.inverse() * turned);
+  local[k].rotation = t.rotation;
+  local[k].translation = t.translation;
+}
+
+struct Limb {
+  Canon joint, child;
+  Vec3 dir;
+  bool arm;
+};
+const Limb kLimbs[] = {
+    {Canon::LeftShoulder, Canon::LeftArm, Vec3(1, 0, 0), true},
+    {Canon::LeftArm, Canon::LeftForeArm, Vec3(1, 0, 0), true},
+    {Canon::LeftForeArm, Canon::LeftHand, Vec3(1, 0, 0), true},
+    {Canon::RightShoulder, Canon::RightArm, Vec3(-1, 0, 0), true},
+    {Canon::RightArm, Canon::RightForeArm, Vec3(-1, 0, 0), true},
+    {Canon::RightForeArm, Canon::RightHand, Vec3(-1, 0, 0), true},
+    {Canon::LeftUpLeg, Canon::LeftLeg, Vec3(0, -1, 0), false},
+    {Canon::LeftLeg, Canon::LeftFoot, Vec3(0, -1, 0), false},
+    {Canon::RightUpLeg, Canon::RightLeg, Vec3(0, -1, 0), false},
+    {Canon::RightLeg, Canon::RightFoot, Vec3(0, -1, 0), false},
+};
+
+} // namespace
+
+StandardPose align_to_standard_pose(const Skeleton& s, const HumanoidMap& map,
+                                    std::vector<Transform> local, const AlignOptions& o) {
+  StandardPose out;
+  const float tolerance = std::cos(o.min_degrees * float(M_PI) / 180.0f);
+  std::vector<Mat4> world;
+  forward_kinematics(s, local, world);
+  // 1. Facing: turn about +Y at the hips so the character's left (LeftUpLeg - RightUpLeg, or
+  //    the shoulders when the legs are missing or side by side) points along +X.
+  if (map.has(Canon::Hips) && map.has(Canon::LeftUpLeg) && map.has(Canon::RightUpLeg) &&
+      map.has(Canon::LeftArm) && map.has(Canon::RightArm)) {
+    Vec3 left = position(world[map[Canon::LeftUpLeg]]) - position(world[map[Canon::RightUpLeg]]);
+    Vec3 left2 = position(world[map[Canon::LeftArm]]) - position(world[map[Canon::RightArm]]);
+    left.y() = 0;
+    left2.y() = 0;
+    if (left.norm() < 0.3f * left2.norm()) left = left2;
+    if (left.norm() > 1e-6f && (o.min_degrees <= 0 || left.normalized().x() < tolerance)) {
+      // A turn by atan2(z, x) about +Y maps (x, 0, z) onto (|left|, 0, 0).
+      out.facing = Quat(Eigen::AngleAxisf(std::atan2(left.z(), left.x()), Vec3::UnitY()));
+      rotate_joint_world(s, local, world, map[Canon::Hips], out.facing);
+      forward_kinematics(s, local, world);
+      out.changed = true;
+    }
+  }
+  // 2. Limbs: swing each bone onto the standard T-pose direction (shortest arc, twist kept).
+  for (const Limb& l : kLimbs) {
+    if (!l.arm && o.arms_only) continue;
+    if (!o.shoulders && (l.joint == Canon::LeftShoulder || l.joint == Canon::RightShoulder))
+      continue;
+    const int j = map[l.joint], ch = map[l.child];
+    if (j < 0 || ch < 0) continue;
+    const Vec3 d = position(world[ch]) - position(world[j]);
+    if (d.norm() < 1e-6f) continue;
+    if (o.min_degrees > 0 && d.normalized().dot(l.dir) >= tolerance) continue;
+    const Quat r = Quat::FromTwoVectors(d.normalized(), l.dir);
+    rotate_joint_world(s, local, world, j, r);
+    forward_kinematics(s, local, world);
+    out.changed = true;
+  }
+  out.local = std::move(local);
+  out.world = std::move(world);
+  return out;
+}
+
+} // namespace tactile
