@@ -79,7 +79,10 @@ int run(int argc, char** argv) {
               &out)
       .option("--width", "W", "frame width in pixels (default 1280; even for video)", &width)
       .option("--height", "H", "frame height in pixels (default 720; even for video)", &height)
-      .option("--camera", "MODE", "front | side | orbit (default front)", &camera)
+      .option(
+          "--camera", "MODE",
+          "front | side | orbit (default front: facing the source, whichever way its file faces)",
+          &camera)
       .flag("--follow",
             "the camera follows the characters over the floor, framed on one instant instead "
             "of their whole path (clips that travel)",
@@ -161,6 +164,7 @@ int run(int argc, char** argv) {
   app::BuiltTracks built = app::build_tracks(
       src, mot, stem_of(source) + " (source)", tg, methods, settings, max_source_frames,
       [&](double f, const std::string& s) { return bar.update(0.6 * f, s); });
+  rs.compose.front_yaw = built.front_yaw; // "front" faces the source, whichever way it faces
   render::RenderSummary sum =
       render::render_to_output(built.tracks, rs, [&](double f, const std::string& s) {
         return bar.update(0.6 + 0.4 * f, s);

@@ -35,6 +35,8 @@ struct BuiltTracks {
   std::vector<render::Track> tracks; ///< source first, then target x method in order
   std::vector<MethodResult> results;
   std::vector<std::string> warnings;
+  /// The source's facing in its rest pose (humanoid facing_yaw): the front view's yaw.
+  float front_yaw = 0.0f;
 };
 
 /// "rest" (the target in its rest pose, no retarget) and the Retargeter's methods.

@@ -4,6 +4,7 @@
 #include "app/viewer/viewer_state.h"
 #include "engine/core/error.h"
 #include "engine/core/files.h"
+#include "engine/humanoid/humanoid.h"
 #include "engine/io/io.h"
 #include "engine/render/frame_sink.h"
 
@@ -259,6 +260,10 @@ void apply_scene(ViewerState& s, SceneState st) {
   co.overlays = s.prefs.overlays;
   co.frame_counter = false;
   co.follow = s.prefs.follow;
+  co.front_yaw = facing_yaw(st.source->skeleton, map_humanoid(st.source->skeleton));
+  // The Front/Side/Back presets face the source; a new scene opens on its front.
+  if (!s.camera_framed) s.camera.yaw += co.front_yaw - s.camera.front_yaw;
+  s.camera.front_yaw = co.front_yaw;
   s.composer = std::make_unique<render::Composer>(std::move(tracks), co);
   s.composer->set_mesh_ids(s.mesh_ids);
   s.playback.set_clip(st.motion->frames, st.motion->fps);

@@ -43,7 +43,28 @@ const Limb kLimbs[] = {
     {Canon::RightLeg, Canon::RightFoot, Vec3(0, -1, 0), false},
 };
 
+// The character's left in the floor plane: thighs, or the shoulders when the thighs are
+// (nearly) one above the other. Zero when the joints are not mapped.
+Vec3 rest_left(const HumanoidMap& map, const std::vector<Mat4>& world) {
+  if (!map.has(Canon::LeftUpLeg) || !map.has(Canon::RightUpLeg) || !map.has(Canon::LeftArm) ||
+      !map.has(Canon::RightArm))
+    return Vec3::Zero();
+  Vec3 left = position(world[map[Canon::LeftUpLeg]]) - position(world[map[Canon::RightUpLeg]]);
+  Vec3 left2 = position(world[map[Canon::LeftArm]]) - position(world[map[Canon::RightArm]]);
+  left.y() = 0;
+  left2.y() = 0;
+  if (left.norm() < 0.3f * left2.norm()) left = left2;
+  return left;
+}
+
 } // namespace
+
+float facing_yaw(const Skeleton& s, const HumanoidMap& map) {
+  const Vec3 left = rest_left(map, s.rest_world());
+  if (left.norm() < 1e-6f) return 0.0f;
+  const Vec3 forward = left.normalized().cross(Vec3::UnitY());
+  return std::atan2(forward.x(), forward.z());
+}
 
 StandardPose align_to_standard_pose(const Skeleton& s, const HumanoidMap& map,
                                     std::vector<Transform> local, const AlignOptions& o) {
@@ -53,13 +74,8 @@ StandardPose align_to_standard_pose(const Skeleton& s, const HumanoidMap& map,
   forward_kinematics(s, local, world);
   // 1. Facing: turn about +Y at the hips so the character's left (LeftUpLeg - RightUpLeg, or
   //    the shoulders when the legs are missing or side by side) points along +X.
-  if (map.has(Canon::Hips) && map.has(Canon::LeftUpLeg) && map.has(Canon::RightUpLeg) &&
-      map.has(Canon::LeftArm) && map.has(Canon::RightArm)) {
-    Vec3 left = position(world[map[Canon::LeftUpLeg]]) - position(world[map[Canon::RightUpLeg]]);
-    Vec3 left2 = position(world[map[Canon::LeftArm]]) - position(world[map[Canon::RightArm]]);
-    left.y() = 0;
-    left2.y() = 0;
-    if (left.norm() < 0.3f * left2.norm()) left = left2;
+  if (map.has(Canon::Hips)) {
+    const Vec3 left = rest_left(map, world);
     if (left.norm() > 1e-6f && (o.min_degrees <= 0 || left.normalized().x() < tolerance)) {
       // A turn by atan2(z, x) about +Y maps (x, 0, z) onto (|left|, 0, 0).
       out.facing = Quat(Eigen::AngleAxisf(std::atan2(left.z(), left.x()), Vec3::UnitY()));

@@ -127,5 +127,9 @@ struct StandardPose {
 };
 StandardPose align_to_standard_pose(const Skeleton& s, const HumanoidMap& map,
                                     std::vector<Transform> local, const AlignOptions& o = {});
+/// Yaw (radians about +Y) of the rest pose's forward, the character's left (thighs, or the
+/// shoulders when the thighs sit one above the other) crossed with +Y: 0 facing +Z, pi/2
+/// facing +X. 0 when the legs or arms are not mapped.
+float facing_yaw(const Skeleton& s, const HumanoidMap& map);
 
 } // namespace tactile

@@ -54,19 +54,19 @@ void OrbitCamera::zoom(float factor) {
 void OrbitCamera::preset(CameraPreset p) {
   switch (p) {
   case CameraPreset::Front:
-    yaw = 0.0f;
+    yaw = front_yaw;
     pitch = 0.14f;
     break;
   case CameraPreset::Side:
-    yaw = 1.5707963f;
+    yaw = front_yaw + 1.5707963f;
     pitch = 0.14f;
     break;
   case CameraPreset::Back:
-    yaw = 3.1415927f;
+    yaw = front_yaw + 3.1415927f;
     pitch = 0.14f;
     break;
   case CameraPreset::Top:
-    yaw = 0.0f;
+    yaw = front_yaw;
     pitch = kMaxPitch;
     break;
   }

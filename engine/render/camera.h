@@ -22,6 +22,8 @@ struct OrbitCamera {
   float distance = 4.0f;     ///< from target to eye, > 0
   float fov_y = 0.6f;        ///< vertical field of view, radians
   float scene_radius = 2.0f; ///< sets the near/far planes (frame() updates it)
+  /// The presets' reference: Front looks at a character facing this yaw (0: facing +Z).
+  float front_yaw = 0.0f;
 
   glm::vec3 eye() const;
   /// Unit vector from the target towards the eye.
@@ -38,7 +40,7 @@ struct OrbitCamera {
   void pan(float dx_px, float dy_px, float viewport_height);
   /// Multiplies the distance by `factor` (< 1 zooms in); clamped to a sane range.
   void zoom(float factor);
-  /// Sets yaw/pitch for a preset view; keeps target and distance.
+  /// Sets yaw/pitch for a preset view (relative to front_yaw); keeps target and distance.
   void preset(CameraPreset p);
   /// Keeps yaw/pitch and fov; moves the target to the box centre and sets the distance so that
   /// all eight corners project inside the viewport with `margin` (fraction of the half-size

@@ -267,10 +267,12 @@ Composer::Composer(std::vector<Track> tracks, ComposeOptions options)
   layout_ =
       options_.layout == Layout::Auto ? (n <= 4 ? Layout::Row : Layout::Grid) : options_.layout;
   const bool orbit = options_.camera == CameraMode::Orbit;
-  const float start_yaw = options_.camera == CameraMode::Side ? 1.5707963f : 0.0f;
+  const float start_yaw =
+      options_.front_yaw + (options_.camera == CameraMode::Side ? 1.5707963f : 0.0f);
   // Frames box b in a w x h viewport below `top` pixels of labels.
   auto make_camera = [&](const Bounds& b, float w, float h, float top) {
     OrbitCamera cam;
+    cam.front_yaw = options_.front_yaw;
     cam.yaw = start_yaw;
     if (!orbit) {
       cam.frame_below(b, w, h, top);
@@ -383,7 +385,8 @@ Composer::Composer(std::vector<Track> tracks, ComposeOptions options)
     float content_aspect = 0.6f;
     for (int i = 0; i < n; ++i) {
       glm::vec3 s = swept_[size_t(i)].size();
-      float wdt = options_.camera == CameraMode::Side ? s.z : s.x;
+      // The width the start camera sees (x for the front view of a +Z figure, z for its side).
+      float wdt = std::abs(std::cos(start_yaw)) * s.x + std::abs(std::sin(start_yaw)) * s.z;
       if (orbit) wdt = std::max(s.x, s.z);
       content_aspect = std::max(content_aspect, wdt / std::max(s.y, 1e-3f));
     }

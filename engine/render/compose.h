@@ -42,6 +42,9 @@ struct ComposeOptions {
   int frames = 0;                 ///< 0: the longest motion's duration at fps (at least 1)
   Layout layout = Layout::Auto;   ///< Auto: a row for up to 4 tracks, a grid beyond
   CameraMode camera = CameraMode::Front;
+  /// The yaw (radians about +Y) the front view looks from: the way the characters face (0: +Z;
+  /// pi/2 for a figure facing +X). Side is a quarter turn from it; rows run along its right.
+  float front_yaw = 0.0f;
   /// The camera follows its characters over the floor (any preset): framed on the largest
   /// extent they take at one instant instead of their whole path, moved with their centre (the
   /// bounds' centre sampled 4 times per second, linearly in between); row labels ride over

@@ -99,6 +99,20 @@ TEST_CASE("a rig facing -Z gets its sides from the feet", "[humanoid]") {
   CHECK(mapped(s, m, Canon::RightFoot) == key_to_name["RightFoot"]);
 }
 
+TEST_CASE("facing_yaw: 0 facing +Z, a quarter turn facing +X, half a turn facing -Z",
+          "[humanoid]") {
+  for (float deg : {0.0f, 90.0f, 180.0f, -90.0f, 30.0f}) {
+    INFO(deg);
+    Skeleton s = make_body(numbered());
+    s.rest[0].rotation = Quat(Eigen::AngleAxisf(deg * float(M_PI) / 180, Vec3::UnitY()));
+    const float yaw = facing_yaw(s, map_humanoid(s));
+    // The same direction (yaw is defined modulo a full turn).
+    CHECK(std::cos(yaw) == Approx(std::cos(deg * float(M_PI) / 180)).margin(1e-4));
+    CHECK(std::sin(yaw) == Approx(std::sin(deg * float(M_PI) / 180)).margin(1e-4));
+  }
+  CHECK(facing_yaw(Skeleton{}, HumanoidMap{}) == 0.0f);
+}
+
 TEST_CASE("partial skeletons map with documented gaps", "[humanoid]") {
   SECTION("no neck, no clavicles, no toes, two spine joints (KayKit-like)") {
     BodyOptions o;

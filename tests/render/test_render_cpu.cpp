@@ -85,6 +85,29 @@ TEST_CASE("camera presets, orbit, pan and zoom", "[render]") {
   CHECK_FALSE(project_to_pixels(vp, cam.eye() + cam.back(), 200, 100, px)); // behind
 }
 
+TEST_CASE("front_yaw: the presets and the row face a character facing +X", "[render]") {
+  OrbitCamera cam;
+  cam.distance = 3;
+  cam.front_yaw = 1.5707963f;
+  cam.preset(CameraPreset::Front);
+  CHECK(cam.eye().x > 2.5f);
+  cam.preset(CameraPreset::Side);
+  CHECK(cam.eye().z < -2.5f);
+  cam.preset(CameraPreset::Back);
+  CHECK(cam.eye().x < -2.5f);
+  // A row of two seen from +X runs along -Z (the camera's right), not one behind the other.
+  auto fig = std::make_shared<Character>(make_test_figure(1.5f, 2000));
+  ComposeOptions o;
+  o.front_yaw = 1.5707963f;
+  Composer comp({test::make_track(fig, nullptr, "a"), test::make_track(fig, nullptr, "b")}, o);
+  REQUIRE(comp.layout() == Layout::Row);
+  CHECK(comp.cells()[0].camera.yaw == Approx(1.5707963f));
+  CHECK(comp.cells()[0].camera.front_yaw == Approx(1.5707963f));
+  const glm::vec3 d = comp.offset(1) - comp.offset(0);
+  CHECK(d.z < -0.3f);
+  CHECK(std::abs(d.x) < 1e-4f);
+}
+
 TEST_CASE("grid_shape picks the cell layout with the largest figures", "[render]") {
   CHECK(grid_shape(1, 1280, 720, 0.5f) == std::array<int, 2>{1, 1});
   CHECK(grid_shape(4, 1280, 720, 0.5f) == std::array<int, 2>{4, 1});
