@@ -21,7 +21,7 @@ std::string motion_list() {
 }
 
 int run(int argc, char** argv) {
-  std::string character, motion, out, annotation;
+  std::string character, motion, out, annotation, facing = "own";
   bool quiet = false, no_annotation = false;
   ArgParser p("make-motion",
               "--character C.glb --motion NAME --out OUT.glb|OUT.bvh [--annotation OUT.json]",
@@ -47,6 +47,10 @@ int run(int argc, char** argv) {
       .option("--annotation", "OUT.json", "contact annotation file (default: see above)",
               &annotation)
       .flag("--no-annotation", "do not write the annotation", &no_annotation)
+      .option("--facing", "own|standard",
+              "a character not facing +Z in its file: faces its own forward (own, default) or +Z "
+              "(standard: the frame retargets keep, for a ground truth of sources facing +Z)",
+              &facing)
       .flag("--quiet", "no progress bar", &quiet);
   if (!p.parse(argc, argv)) return 0;
   if (character.empty()) throw UsageError("--character is required");
@@ -62,6 +66,8 @@ int run(int argc, char** argv) {
     throw UsageError("--annotation and --no-annotation exclude each other");
   if (!no_annotation && annotation.empty())
     annotation = out.substr(0, out.size() - ext.size()) + ".contacts.json";
+  if (facing != "own" && facing != "standard")
+    throw UsageError("--facing takes own or standard, got '" + facing + "'");
   check_writable(out);
   if (!annotation.empty()) check_writable(annotation);
 
@@ -70,7 +76,9 @@ int run(int argc, char** argv) {
     throw Error(character, "no mesh: make-motion places contacts on the character's surface, "
                            "so it needs a skinned character (.glb/.gltf)");
   ProgressBar bar("make-motion", quiet);
-  const gen::AuthoredMotion am = gen::make_motion(a.character, motion, bar.callback());
+  const gen::AuthoredMotion am =
+      gen::make_motion(a.character, motion, bar.callback(),
+                       facing == "standard" ? gen::Facing::Standard : gen::Facing::Own);
   // The annotation is checked against the motion before anything is written.
   const gen::AnnotationCheck ch = gen::check_annotation(a.character, am.motion, am.annotation);
   if (!ch.problem.empty())

@@ -521,8 +521,8 @@ const std::vector<std::string>& motion_names() {
   return names;
 }
 
-AuthoredMotion make_motion(const Character& c, const std::string& name,
-                           const ProgressFn& progress) {
+AuthoredMotion make_motion(const Character& c, const std::string& name, const ProgressFn& progress,
+                           Facing facing) {
   if (std::find(motion_names().begin(), motion_names().end(), name) == motion_names().end()) {
     std::string list;
     for (const auto& n : motion_names())
@@ -561,7 +561,7 @@ AuthoredMotion make_motion(const Character& c, const std::string& name,
   }
   report_progress(progress, 0.9, "sampling " + name);
   AuthoredMotion out;
-  out.motion = a.rig().to_motion(poses, kFps, name);
+  out.motion = a.rig().to_motion(poses, kFps, name, facing == Facing::Own);
   out.annotation.character = c.name;
   out.annotation.vertices = c.mesh.vertex_count();
   out.annotation.motion = name;

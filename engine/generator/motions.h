@@ -49,7 +49,12 @@ struct AuthoredMotion {
 /// Authors `name` on `character`. Throws tactile::Error listing the motions when the name is
 /// unknown, or naming the problem when the character cannot perform it (unmapped skeleton, a
 /// contact that cannot be placed).
+/// Which way an aligned character (one not facing +Z in its file) faces in the motion.
+enum class Facing {
+  Own,     ///< its own forward, as in its file
+  Standard ///< +Z, the frame retargets keep: the ground truth for sources that face +Z
+};
 AuthoredMotion make_motion(const Character& character, const std::string& name,
-                           const ProgressFn& progress = {});
+                           const ProgressFn& progress = {}, Facing facing = Facing::Own);
 
 } // namespace tactile::gen

@@ -278,22 +278,24 @@ void Rig::solve_leg(Pose& p, Side side, const Vec3& ankle, const Vec3& pole,
   solve_two_bone(p, a, b, c, ankle, pole, hinge.normalized(), foot_delta, 0.0f);
 }
 
-Motion Rig::to_motion(const std::vector<Pose>& frames, float fps, const std::string& name) const {
+Motion Rig::to_motion(const std::vector<Pose>& frames, float fps, const std::string& name,
+                      bool own_facing) const {
   const Skeleton& s = c_->skeleton;
   Motion m = Motion::rest_pose(s, int(frames.size()), fps);
   m.name = name;
   const int hips = joint(Canon::Hips);
   // Undo the alignment's turn about +Y at the hips: the world pose turns back about the hips'
   // rest position, i.e. in the parent's frame the hips' rotation and offset are pre-rotated.
-  const Mat3 back = facing_.conjugate().toRotationMatrix();
+  const bool undo = aligned_ && own_facing;
+  const Mat3 back = undo ? facing_.conjugate().toRotationMatrix() : Mat3::Identity();
   const Quat turn_local(Mat3(hips_parent_rotation_.transpose() * back * hips_parent_rotation_));
   for (int f = 0; f < m.frames; ++f)
     for (int j = 0; j < s.size(); ++j) {
       m.rotation(f, j) = frames[f].local[j];
       if (j == hips) {
         m.rotation(f, j) =
-            aligned_ ? (turn_local * frames[f].local[j]).normalized() : frames[f].local[j];
-        const Vec3 offset = aligned_ ? Vec3(back * frames[f].hips_offset) : frames[f].hips_offset;
+            undo ? (turn_local * frames[f].local[j]).normalized() : frames[f].local[j];
+        const Vec3 offset = undo ? Vec3(back * frames[f].hips_offset) : frames[f].hips_offset;
         m.translation(f, j) = rest_local_[j].translation + hips_offset_to_local_ * offset;
       }
     }
@@ -301,7 +303,7 @@ Motion Rig::to_motion(const std::vector<Pose>& frames, float fps, const std::str
   // rest), relative to their parent in the written motion.
   if (std::any_of(detached_.begin(), detached_.end(), [](int a) { return a >= 0; })) {
     Mat4 back = Mat4::Identity();
-    if (aligned_) {
+    if (undo) {
       const Vec3 c = rest_pos_[hips];
       back.block<3, 3>(0, 0) = facing_.conjugate().toRotationMatrix();
       back.block<3, 1>(0, 3) = c - facing_.conjugate() * c;

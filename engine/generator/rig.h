@@ -76,8 +76,11 @@ public:
   void solve_leg(Pose& p, Side side, const Vec3& ankle, const Vec3& pole,
                  const Quat& foot_delta) const;
 
-  /// Converts poses to a Motion of the character's skeleton (one pose per frame).
-  Motion to_motion(const std::vector<Pose>& frames, float fps, const std::string& name) const;
+  /// Converts poses to a Motion of the character's skeleton (one pose per frame). own_facing:
+  /// the alignment's turn is undone (the character faces its file's forward), else the motion
+  /// faces +Z.
+  Motion to_motion(const std::vector<Pose>& frames, float fps, const std::string& name,
+                   bool own_facing = true) const;
 
 private:
   void solve_two_bone(Pose& p, int a, int b, int c, const Vec3& target, const Vec3& pole,

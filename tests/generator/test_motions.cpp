@@ -346,6 +346,10 @@ TEST_CASE("an A-pose character facing +X is authored as the T-pose one, facing i
     CHECK(ch.contact_frames == check_annotation(t, ref.motion, ref.annotation).contact_frames);
     CHECK(ch.max_pair_distance <= 0.005f);
     CHECK(ch.max_hand_depth <= 0.005f);
+    // Facing::Standard keeps the aligned frame: the T-pose character's motion, facing +Z.
+    const AuthoredMotion st = make_motion(a, name, {}, Facing::Standard);
+    CHECK(max_distance(joint_positions_all(a.skeleton, st.motion),
+                       joint_positions_all(t.skeleton, ref.motion)) < 1e-3f);
   }
   // The walk goes the way the character faces: +X.
   const AuthoredMotion walk = make_motion(a, "walk");
