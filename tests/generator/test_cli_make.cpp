@@ -121,6 +121,8 @@ TEST_CASE("make-motion refuses bad input and writes a motion with its annotation
        "unknown motion 'dance' (motions: clap, hands-on-hips", 2},
       {"--character " + ch + " --motion clap --out " + (out / "m.fbx").string(),
        "--out must end in .glb or .bvh", 2},
+      {"--character " + ch + " --motion clap --facing left --out " + (out / "m.glb").string(),
+       "--facing takes own or standard, got 'left'", 2},
       {"--character " + tmp.file("none.glb") + " --motion clap --out " + (out / "m.glb").string(),
        "none.glb", 1},
       {"--character " + ch + " --motion clap --out " + (out / "x/m.glb").string(), "x/m.glb", 1},
