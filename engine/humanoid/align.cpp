@@ -10,11 +10,11 @@ Vec3 position(const Mat4& m) {
   return m.block<3, 1>(0, 3);
 }
 
-// Rotates joint k's world frame by r about its own position, keeping the rest of the pose's
-// local transforms (children follow).
+// Rotates joint k's world frame by r about the point p (its own position by default), keeping
+// the rest of the pose's local transforms (children follow).
 void rotate_joint_world(const Skeleton& s, std::vector<Transform>& local,
-                        const std::vector<Mat4>& world, int k, const Quat& r) {
-  const Vec3 p = position(world[k]);
+                        const std::vector<Mat4>& world, int k, const Quat& r, const Vec3* pivot) {
+  const Vec3 p = pivot ? *pivot : position(world[k]);
   Mat4 turn = Mat4::Identity();
   turn.block<3, 3>(0, 0) = r.toRotationMatrix();
   turn.block<3, 1>(0, 3) = p - r * p;
@@ -23,6 +23,42 @@ void rotate_joint_world(const Skeleton& s, std::vector<Transform>& local,
   const Transform t = Transform::from_matrix(parent.inverse() * turned);
   local[k].rotation = t.rotation;
   local[k].translation = t.translation;
+}
+
+bool skeleton_ancestor(const Skeleton& s, int a, int k) {
+  for (int j = s.parents[k]; j >= 0; j = s.parents[j])
+    if (j == a) return true;
+  return false;
+}
+
+bool canonical_ancestor(int a, int k) {
+  for (int j = kCanonParent[k]; j >= 0; j = kCanonParent[j])
+    if (j == a) return true;
+  return false;
+}
+
+// Turns canonical joint c (its skeleton joint and everything below it) by r about its position,
+// and with it the canonical joints below c that do not hang from it in the skeleton (an IK rig's
+// feet under the root follow the hips' turn and the shins' swing as a child would).
+void turn_canonical(const Skeleton& s, const HumanoidMap& map, std::vector<Transform>& local,
+                    std::vector<Mat4>& world, Canon c, const Quat& r) {
+  const int j = map[c];
+  const Vec3 pivot = position(world[j]);
+  std::vector<int> detached;
+  for (int k = 0; k < kCanonCount; ++k) {
+    const int sk = map.joint[k];
+    if (sk < 0 || !canonical_ancestor(ci(c), k) || skeleton_ancestor(s, j, sk)) continue;
+    detached.push_back(sk);
+  }
+  rotate_joint_world(s, local, world, j, r, nullptr);
+  for (int sk : detached) {
+    // Only the top of a detached chain: the joints below it follow it.
+    bool below = false;
+    for (int other : detached)
+      below |= other != sk && skeleton_ancestor(s, other, sk);
+    if (!below) rotate_joint_world(s, local, world, sk, r, &pivot);
+  }
+  forward_kinematics(s, local, world);
 }
 
 struct Limb {
@@ -79,8 +115,7 @@ StandardPose align_to_standard_pose(const Skeleton& s, const HumanoidMap& map,
     if (left.norm() > 1e-6f && (o.min_degrees <= 0 || left.normalized().x() < tolerance)) {
       // A turn by atan2(z, x) about +Y maps (x, 0, z) onto (|left|, 0, 0).
       out.facing = Quat(Eigen::AngleAxisf(std::atan2(left.z(), left.x()), Vec3::UnitY()));
-      rotate_joint_world(s, local, world, map[Canon::Hips], out.facing);
-      forward_kinematics(s, local, world);
+      turn_canonical(s, map, local, world, Canon::Hips, out.facing);
       out.changed = true;
     }
   }
@@ -95,8 +130,7 @@ StandardPose align_to_standard_pose(const Skeleton& s, const HumanoidMap& map,
     if (d.norm() < 1e-6f) continue;
     if (o.min_degrees > 0 && d.normalized().dot(l.dir) >= tolerance) continue;
     const Quat r = Quat::FromTwoVectors(d.normalized(), l.dir);
-    rotate_joint_world(s, local, world, j, r);
-    forward_kinematics(s, local, world);
+    turn_canonical(s, map, local, world, l.joint, r);
     out.changed = true;
   }
   out.local = std::move(local);

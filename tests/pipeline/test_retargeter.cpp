@@ -4,6 +4,7 @@
 #include "engine/core/kinematics.h"
 #include "engine/generator/body_params.h"
 #include "engine/generator/character.h"
+#include "engine/generator/motions.h"
 #include "engine/geometry/collision.h"
 #include "engine/humanoid/humanoid.h"
 #include "engine/io/io.h"
@@ -373,4 +374,23 @@ TEST_CASE("the red overlay shows the pairs the penetration figure counts, not el
   REQUIRE(crease(all) > 0);
   CHECK(crease(shown) == 0);
   CHECK(shown.size() < all.size());
+}
+
+TEST_CASE("an IK rig's feet under the root: a copy onto itself keeps every foot contact",
+          "[pipeline]") {
+  REQUIRE_SHARED_DATA();
+  // The Quaternius Monk's Foot.L / Foot.R hang from Root, not from the shins: the aligned rest
+  // must carry them with the shins' swing, or the copy's feet (placed by canonical FK) sit off
+  // the source's (foot accuracy 0.957 on its own walk before).
+  const Asset monk = load_asset(test::data_path("characters/quaternius_rpg_monk/Monk.gltf"));
+  const Motion walk = gen::make_motion(monk.character, "walk").motion;
+  Retargeter rt(monk.character, walk, monk.character);
+  RetargetSettings s;
+  s.method = Method::Copy;
+  const RetargetResult r = rt.run(s);
+  REQUIRE(r.has_metrics);
+  CHECK(r.metrics.position_error < 1e-8);
+  CHECK(r.metrics.foot_accuracy == Approx(1.0));
+  CHECK(max_joint_difference(monk.character.skeleton, walk, r.motion) <
+        1e-3f * monk.character.height());
 }
