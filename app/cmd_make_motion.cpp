@@ -24,7 +24,8 @@ int run(int argc, char** argv) {
   std::string character, motion, out, annotation, facing = "own";
   bool quiet = false, no_annotation = false;
   ArgParser p("make-motion",
-              "--character C.glb --motion NAME --out OUT.glb|OUT.bvh [--annotation OUT.json]",
+              "--character C.glb --motion NAME --out OUT.glb|OUT.bvh [--annotation OUT.json] "
+              "[--facing own|standard]",
               "Authors a motion on the character C (any skeleton the humanoid mapper maps; e.g.\n"
               "from tactile make-character). A bind pose other than a T-pose facing +Z (an\n"
               "A-pose, a figure facing +X) is aligned to one first, and the motion plays\n"

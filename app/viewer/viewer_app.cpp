@@ -260,7 +260,7 @@ void apply_scene(ViewerState& s, SceneState st) {
   co.overlays = s.prefs.overlays;
   co.frame_counter = false;
   co.follow = s.prefs.follow;
-  co.front_yaw = facing_yaw(st.source->skeleton, map_humanoid(st.source->skeleton));
+  co.front_yaw = facing_yaw(st.source->skeleton, map_humanoid_partial(st.source->skeleton));
   // The Front/Side/Back presets face the source; a new scene opens on its front.
   if (!s.camera_framed) s.camera.yaw += co.front_yaw - s.camera.front_yaw;
   s.camera.front_yaw = co.front_yaw;

@@ -116,8 +116,12 @@ AnnotationCheck check_annotation(const Character& c, const Motion& m, const Moti
     HandSet hs{h, std::vector<char>(s.size(), 0), std::vector<char>(s.size(), 1)};
     hs.probe[h] = 1;
     hs.into[h] = hs.into[fa] = 0;
-    for (int j = s.parents[h]; j >= 0 && j != fa; j = s.parents[j])
-      hs.into[j] = 0; // a wrist bone between the forearm and the hand
+    bool below_forearm = false;
+    for (int j = s.parents[h]; j >= 0 && !below_forearm; j = s.parents[j])
+      below_forearm = j == fa;
+    if (below_forearm)
+      for (int j = s.parents[h]; j != fa; j = s.parents[j])
+        hs.into[j] = 0; // a wrist bone between the forearm and the hand
     for (int j = h + 1; j < s.size(); ++j) {
       int p = j;
       while (p >= 0 && p != h)

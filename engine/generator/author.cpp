@@ -99,9 +99,14 @@ Author::Author(const Character& c) : rig_(c), query_(c) {
         p = s.parents[p];
       if (p == h.joint) h.probe[j] = 1, h.others[j] = 0;
     }
-    // The forearm and any joint between it and the hand (a wrist bone) are not "the body".
-    for (int j = h.joint; j >= 0 && j != h.forearm; j = s.parents[j])
-      h.others[j] = 0;
+    // The forearm and any joint between it and the hand (a wrist bone) are not "the body"
+    // (only when the hand hangs from the forearm: a detached hand's chain leads to the root).
+    bool below_forearm = false;
+    for (int j = s.parents[h.joint]; j >= 0 && !below_forearm; j = s.parents[j])
+      below_forearm = j == h.forearm;
+    if (below_forearm)
+      for (int j = h.joint; j != h.forearm; j = s.parents[j])
+        h.others[j] = 0;
     h.others[h.forearm] = 0;
     h.palm_normal_rest = Vec3(0, -1, 0);
     h.finger_rest = (rig_.rest_position(h.joint) - rig_.rest_position(h.forearm)).normalized();
@@ -109,8 +114,10 @@ Author::Author(const Character& c) : rig_(c), query_(c) {
     // (20 % to 60 % of the hand length from the wrist): a flat palm touches there first.
     const Vec3 wrist = rig_.rest_position(h.joint);
     float length = 0;
-    // The hand's vertices: those of the hand joint and of its children (a fist or mitten may
-    // be weighted to finger bones only).
+    // The hand's vertices: those of the hand joint and of the joints below it (a fist or
+    // mitten may be weighted to finger bones only). With fingers the palm window spans hand
+    // and fingers: on the mannequin the hand's own vertices alone gave a palm vertex its clap
+    // sank 10.9 mm from; characters without finger joints are unaffected.
     auto in_hand = [&](int v) { return query_.group(v) >= 0 && h.probe[query_.group(v)]; };
     for (int v = 0; v < c.mesh.vertex_count(); ++v)
       if (in_hand(v)) length = std::max(length, (rig_.rest_mesh()[v] - wrist).dot(h.finger_rest));
@@ -360,6 +367,8 @@ std::vector<ContactEntry> Author::touch(Pose& p, Side s, int tv, const Vec3& fin
   if (reach_gap) *reach_gap = first_gap;
   try {
     return contact(p, s, parts);
+  } catch (const Cancelled&) {
+    throw;
   } catch (const Error&) {
     // Driving each round's deepest vertex onto the body can cycle between vertices on a
     // coarse or curved mesh and end on a pose without a touching pair: take the shallowest

@@ -101,8 +101,9 @@ void clap(const Author& a, Timeline& tl, int claps) {
   const Vec3 fingers(0, 0.45f, 1.0f);
   const Vec3 pole_l(1, -1, -0.3f), pole_r(-1, -1, -0.3f);
   // Arms too short for that (a broad chest, a chibi): the hands meet nearer the chest, down
-  // to 12 cm (scaled) in front of it.
-  for (float z = 0.27f * s; z >= 0.12f * s; z -= 0.02f * s) {
+  // to 11 cm (scaled) in front of it.
+  for (int k = 0; k <= 8; ++k) { // 27 cm down to 11 cm in 2 cm steps
+    const float z = (0.27f - 0.02f * float(k)) * s;
     meet.z() = a.vertex(idle, front).z() + z;
     Pose p = idle;
     const float d =
@@ -183,9 +184,13 @@ void hands_on_hips(const Author& a, Timeline& tl) {
   const float y1 = std::max(y0, spine.y());
   for (int k = 0;; ++k) {
     const float y = y0 + float(k) * 0.02f * s;
+    if (k > 200)
+      throw Error(a.character().source_path, "could not place the hands-on-hips contact");
     try {
       place(std::min(y, y1));
       break;
+    } catch (const Cancelled&) {
+      throw;
     } catch (const Error&) {
       if (y >= y1) throw;
     }
@@ -319,6 +324,8 @@ void hands_on_knees(const Author& a, Timeline& tl) {
     try {
       place();
       break;
+    } catch (const Cancelled&) {
+      throw;
     } catch (const Error&) {
       if (bend >= 90.0f) throw;
       bend += 5.0f;

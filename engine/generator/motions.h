@@ -17,7 +17,7 @@
 //
 // Real characters (proportions unlike the generator's): when the first target is out of
 // reach the hands go higher on the waist (hands-on-hips, up to the spine joint), meet nearer
-// the chest (clap, down to 12 cm out) or the body bends further (hands-on-knees, up to 90
+// the chest (clap, down to 11 cm out) or the body bends further (hands-on-knees, up to 90
 // degrees); a hand is its joint and every joint below it (fingers, a fist weighted to them), a
 // wrist bone between forearm and hand is not body to sink into; a ray that misses the part it
 // aims at (no vertex owned by it) tries its skeleton neighbours. Bundled characters never take
@@ -46,14 +46,14 @@ struct AuthoredMotion {
   MotionAnnotation annotation; ///< one entry per frame
 };
 
-/// Authors `name` on `character`. Throws tactile::Error listing the motions when the name is
-/// unknown, or naming the problem when the character cannot perform it (unmapped skeleton, a
-/// contact that cannot be placed).
 /// Which way an aligned character (one not facing +Z in its file) faces in the motion.
 enum class Facing {
   Own,     ///< its own forward, as in its file
   Standard ///< +Z, the frame retargets keep: the ground truth for sources that face +Z
 };
+/// Authors `name` on `character`. Throws tactile::Error listing the motions when the name is
+/// unknown, or naming the problem when the character cannot perform it (unmapped skeleton, a
+/// contact that cannot be placed).
 AuthoredMotion make_motion(const Character& character, const std::string& name,
                            const ProgressFn& progress = {}, Facing facing = Facing::Own);
 

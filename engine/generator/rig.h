@@ -11,7 +11,8 @@
 // (align_to_standard_pose: turned at the hips, upper arms and forearms swung to +-X), and the
 // turn is undone in to_motion, so the motion plays facing the character's own forward.
 // A limb joint that does not hang from its canonical parent (the feet of an IK rig, children of
-// the root) follows that parent rigidly as if it did; to_motion writes its translation.
+// the root) is carried by that parent as if it did (its position; its rotation is posed as any
+// joint's); to_motion writes its translation.
 #pragma once
 
 #include "engine/core/model.h"
@@ -23,7 +24,7 @@ namespace tactile::gen {
 
 struct Pose {
   std::vector<Quat> local;         ///< per skeleton joint
-  Vec3 hips_offset = Vec3::Zero(); ///< added to the hips' rest local translation
+  Vec3 hips_offset = Vec3::Zero(); ///< world-space offset of the hips from their rest place
 };
 
 enum class Side { Left, Right };

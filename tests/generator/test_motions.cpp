@@ -413,6 +413,78 @@ TEST_CASE("fists weighted to finger bones and feet under the root (an IK rig) ar
   }
 }
 
+TEST_CASE("an exporter's root (Z-up, centimetres) over an IK rig in an A-pose facing +X",
+          "[generator]") {
+  // The A-pose turned rebind of `average` under a root node as Blender's exporter writes one: it
+  // turns Z-up centimetres into Y-up metres (rotation -90 degrees about X, scale 0.01), so the
+  // joints' local transforms below it are Z-up centimetres; the feet hang from that root
+  // instead of the shins. The world pose and mesh are the rebind's. Every trait at once: the
+  // hips' offset and the facing undo go through a rotated, scaled parent, the detached feet too.
+  const Character& t = source();
+  const Quat turn(Eigen::AngleAxisf(float(M_PI) / 2, Vec3::UnitY()));
+  const Character a = rebound(t, {{Canon::LeftArm, Quat(Eigen::AngleAxisf(-0.7f, Vec3::UnitZ()))},
+                                  {Canon::RightArm, Quat(Eigen::AngleAxisf(0.7f, Vec3::UnitZ()))},
+                                  {Canon::Hips, turn}});
+  Character c = a;
+  Skeleton& s = c.skeleton;
+  const Skeleton& o = a.skeleton;
+  Transform root;
+  root.rotation = Quat(Eigen::AngleAxisf(-float(M_PI) / 2, Vec3::UnitX()));
+  root.scale = Vec3::Constant(0.01f);
+  const Mat4 rw = root.matrix();
+  const auto ow = o.rest_world();
+  s.names.insert(s.names.begin(), "Armature");
+  s.parents.assign(1, -1);
+  for (int j = 0; j < o.size(); ++j)
+    s.parents.push_back(o.parents[j] + 1); // -1 (the hips) becomes the root
+  for (Canon foot : {Canon::LeftFoot, Canon::RightFoot})
+    s.parents[ci(foot) + 1] = 0;
+  s.rest.assign(1, root);
+  for (int j = 0; j < o.size(); ++j) {
+    const int p = s.parents[j + 1];
+    const Mat4 parent = p == 0 ? rw : ow[p - 1];
+    s.rest.push_back(Transform::from_matrix(parent.inverse() * ow[j]));
+  }
+  for (auto& js : c.skin.joints)
+    for (auto& j : js)
+      ++j;
+  c.skin.inverse_bind.insert(c.skin.inverse_bind.begin(), rw.inverse());
+  REQUIRE_NOTHROW(s.validate());
+  REQUIRE(max_distance(
+              [&] {
+                auto w = s.rest_world();
+                std::vector<Vec3> p;
+                for (int j = 1; j < s.size(); ++j)
+                  p.push_back(w[j].block<3, 1>(0, 3));
+                return p;
+              }(),
+              [&] {
+                std::vector<Vec3> p;
+                for (const auto& m : ow)
+                  p.push_back(m.block<3, 1>(0, 3));
+                return p;
+              }()) < 1e-5f);
+  const Vec3 hips = ow[ci(Canon::Hips)].block<3, 1>(0, 3);
+  for (const char* name : {"hands-on-hips", "walk", "hands-on-knees"}) {
+    INFO(name);
+    const AuthoredMotion& ref = authored(name);
+    const AuthoredMotion am = make_motion(c, name);
+    REQUIRE(am.motion.frames == ref.motion.frames);
+    const auto got = joint_positions_all(s, am.motion);
+    const auto want = joints_turned(t.skeleton, ref.motion, turn, hips);
+    float d = 0;
+    for (int f = 0; f < am.motion.frames; ++f)
+      for (int k = 0; k < kCanonCount; ++k)
+        d = std::max(
+            d,
+            (got[size_t(f) * s.size() + k + 1] - want[size_t(f) * t.skeleton.size() + k]).norm());
+    CHECK(d < 1e-3f);
+    const AnnotationCheck ch = check_annotation(c, am.motion, am.annotation);
+    CHECK(ch.problem.empty());
+    CHECK(ch.max_hand_depth <= 0.005f);
+  }
+}
+
 TEST_CASE("motions on the shared characters: A-pose, IK feet, fists, wrist bones", "[generator]") {
   REQUIRE_SHARED_DATA();
   struct Case {
