@@ -321,16 +321,24 @@ float max_distance(const std::vector<Vec3>& a, const std::vector<Vec3>& b) {
   return d;
 }
 
+Quat quarter_turn() {
+  return Quat(Eigen::AngleAxisf(float(M_PI) / 2, Vec3::UnitY()));
+}
+
+// Upper arms 40 degrees down (an A-pose), then the whole figure turned to face +X.
+Character a_posed_facing_x(const Character& t) {
+  return rebound(t, {{Canon::LeftArm, Quat(Eigen::AngleAxisf(-0.7f, Vec3::UnitZ()))},
+                     {Canon::RightArm, Quat(Eigen::AngleAxisf(0.7f, Vec3::UnitZ()))},
+                     {Canon::Hips, quarter_turn()}});
+}
+
 } // namespace
 
 TEST_CASE("an A-pose character facing +X is authored as the T-pose one, facing its forward",
           "[generator]") {
   const Character& t = source();
-  // Upper arms 40 degrees down (an A-pose), then the whole figure turned to face +X.
-  const Quat turn(Eigen::AngleAxisf(float(M_PI) / 2, Vec3::UnitY()));
-  const Character a = rebound(t, {{Canon::LeftArm, Quat(Eigen::AngleAxisf(-0.7f, Vec3::UnitZ()))},
-                                  {Canon::RightArm, Quat(Eigen::AngleAxisf(0.7f, Vec3::UnitZ()))},
-                                  {Canon::Hips, turn}});
+  const Quat turn = quarter_turn();
+  const Character a = a_posed_facing_x(t);
   REQUIRE(classify_bind_pose(a.skeleton, map_humanoid(a.skeleton)).kind == BindPoseKind::APose);
   const Vec3 hips = a.skeleton.rest_world()[ci(Canon::Hips)].block<3, 1>(0, 3);
   for (const char* name : {"hands-on-hips", "clap", "walk"}) {
@@ -421,10 +429,8 @@ TEST_CASE("an exporter's root (Z-up, centimetres) over an IK rig in an A-pose fa
   // instead of the shins. The world pose and mesh are the rebind's. Every trait at once: the
   // hips' offset and the facing undo go through a rotated, scaled parent, the detached feet too.
   const Character& t = source();
-  const Quat turn(Eigen::AngleAxisf(float(M_PI) / 2, Vec3::UnitY()));
-  const Character a = rebound(t, {{Canon::LeftArm, Quat(Eigen::AngleAxisf(-0.7f, Vec3::UnitZ()))},
-                                  {Canon::RightArm, Quat(Eigen::AngleAxisf(0.7f, Vec3::UnitZ()))},
-                                  {Canon::Hips, turn}});
+  const Quat turn = quarter_turn();
+  const Character a = a_posed_facing_x(t);
   Character c = a;
   Skeleton& s = c.skeleton;
   const Skeleton& o = a.skeleton;
