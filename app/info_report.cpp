@@ -85,6 +85,19 @@ json info_json(const Asset& asset, const HumanoidMap& map) {
     j["bind_pose"]["right_arm_elevation_deg"] = bp.right_deg;
   }
 
+  // Which way the rest pose faces (left x up): +Z is glTF's forward; render's front view and
+  // make-motion turn to any other.
+  if (map.has(Canon::LeftUpLeg) && map.has(Canon::RightUpLeg) && map.has(Canon::LeftArm) &&
+      map.has(Canon::RightArm)) {
+    const double deg = facing_yaw(s, map) * 180.0 / M_PI;
+    std::string d = fmt("%.0f degrees from +Z", deg);
+    const std::pair<double, const char*> axes[] = {
+        {0, "+Z"}, {90, "+X"}, {180, "-Z"}, {-180, "-Z"}, {-90, "-X"}};
+    for (const auto& [a, name] : axes)
+      if (std::abs(deg - a) < 2.0) d = name;
+    j["facing"] = {{"yaw_deg", deg}, {"description", d}};
+  }
+
   j["mesh"] = mesh_json(c);
   json clips = json::array();
   for (const auto& m : asset.clips)
@@ -109,6 +122,8 @@ std::string info_text(const json& j) {
       << fmt("%+.1f", bp["right_arm_elevation_deg"].get<double>())
       << " degrees above horizontal, left / right)";
   o << "\n";
+  if (j.contains("facing"))
+    o << "facing     " << j["facing"]["description"].get<std::string>() << "\n";
   if (j["mesh"].is_null()) {
     o << "mesh       none\n";
   } else {

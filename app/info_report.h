@@ -1,5 +1,5 @@
 // The facts `tactile info` reports about a character or motion file (skeleton tree with the
-// humanoid map, mesh/skin statistics, clips, height, bind-pose kind, warnings, map notes),
+// humanoid map, mesh/skin statistics, clips, height, bind-pose kind, facing, warnings, map notes),
 // gathered once as JSON so the text and --json outputs cannot disagree. `tactile demo` reuses it.
 #pragma once
 

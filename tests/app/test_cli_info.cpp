@@ -73,6 +73,9 @@ TEST_CASE("tactile info --json is one JSON object with the same facts", "[app]")
   CHECK(j["humanoid"]["map"]["LeftHand"] == "hand.l");
   CHECK(j["humanoid"]["map"]["Neck"].is_null());
   CHECK(j["bind_pose"]["kind"] == "T-pose");
+  CHECK(j["facing"]["description"] == "+Z");
+  CHECK(info_json(data_path(
+            "characters/male_base_mesh/male_base_mesh.glb"))["facing"]["description"] == "+X");
   CHECK(j["mesh"]["vertices"] == 6675);
   CHECK(j["mesh"]["parts"].size() == 6);
   CHECK(j["clips"].size() == 15);
