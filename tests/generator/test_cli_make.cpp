@@ -2,8 +2,10 @@
 // refused with a clear message and exit code (2 for usage, 1 for files) and leave no file;
 // good runs write a closed, skinned character on the floor and a motion with its annotation.
 #include "engine/core/files.h"
+#include "engine/core/kinematics.h"
 #include "engine/generator/annotation.h"
 #include "engine/generator/topology.h"
+#include "engine/humanoid/humanoid.h"
 #include "engine/io/io.h"
 #include "tests/support.h"
 
@@ -173,6 +175,36 @@ TEST_CASE("make-motion refuses bad input and writes a motion with its annotation
   REQUIRE(w.clips.size() == 1);
   CHECK(w.clips[0].frames > 60);
   CHECK(!fs::exists(out / "walk.contacts.json"));
+}
+
+TEST_CASE("make-motion --facing: the male base mesh walks its own forward (+X) or +Z",
+          "[generator][cli]") {
+  REQUIRE(fs::exists(test::tactile_binary()));
+  REQUIRE_SHARED_DATA();
+  test::TempDir tmp;
+  const std::string male = test::data_path("characters/male_base_mesh/male_base_mesh.glb");
+  for (const char* facing : {"own", "standard"}) {
+    INFO(facing);
+    const std::string out = tmp.file(std::string(facing) + ".glb");
+    const Run r =
+        tactile_cmd("make-motion --quiet --no-annotation --facing " + std::string(facing) +
+                    " --character " + male + " --motion walk --out " + out);
+    INFO(r.out);
+    REQUIRE(r.code == 0);
+    const Asset a = load_asset(out);
+    REQUIRE(a.clips.size() == 1);
+    const int hips = map_humanoid(a.character.skeleton)[Canon::Hips];
+    const auto p = joint_positions_all(a.character.skeleton, a.clips[0]);
+    const int n = a.character.skeleton.size(), last = a.clips[0].frames - 1;
+    const Vec3 d = p[size_t(last) * n + hips] - p[size_t(hips)];
+    if (std::string(facing) == "own") {
+      CHECK(d.x() > 1.5f);
+      CHECK(std::abs(d.z()) < 0.1f);
+    } else {
+      CHECK(d.z() > 1.5f);
+      CHECK(std::abs(d.x()) < 0.1f);
+    }
+  }
 }
 
 TEST_CASE("make-assets refuses unknown units and unwritable folders", "[generator][cli]") {
