@@ -111,23 +111,8 @@ AnnotationCheck check_annotation(const Character& c, const Motion& m, const Moti
   };
   std::vector<HandSet> hands;
   for (Side side : {Side::Left, Side::Right}) {
-    int h = rig.need(side == Side::Left ? Canon::LeftHand : Canon::RightHand);
-    int fa = rig.need(side == Side::Left ? Canon::LeftForeArm : Canon::RightForeArm);
-    HandSet hs{h, std::vector<char>(s.size(), 0), std::vector<char>(s.size(), 1)};
-    hs.probe[h] = 1;
-    hs.into[h] = hs.into[fa] = 0;
-    bool below_forearm = false;
-    for (int j = s.parents[h]; j >= 0 && !below_forearm; j = s.parents[j])
-      below_forearm = j == fa;
-    if (below_forearm)
-      for (int j = s.parents[h]; j != fa; j = s.parents[j])
-        hs.into[j] = 0; // a wrist bone between the forearm and the hand
-    for (int j = h + 1; j < s.size(); ++j) {
-      int p = j;
-      while (p >= 0 && p != h)
-        p = s.parents[p];
-      if (p == h) hs.probe[j] = 1, hs.into[j] = 0;
-    }
+    HandSet hs{rig.need(side == Side::Left ? Canon::LeftHand : Canon::RightHand), {}, {}};
+    rig.hand_masks(side, hs.probe, hs.into);
     hands.push_back(std::move(hs));
   }
   std::vector<Mat4> world;

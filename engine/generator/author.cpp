@@ -85,29 +85,12 @@ std::vector<int> joints_of(const Rig& rig, const std::vector<Canon>& cs) {
 }
 
 Author::Author(const Character& c) : rig_(c), query_(c) {
-  const Skeleton& s = c.skeleton;
   for (int k = 0; k < 2; ++k) {
     const bool L = k == 0;
     Hand& h = hands_[k];
     h.joint = rig_.need(L ? Canon::LeftHand : Canon::RightHand);
     h.forearm = rig_.need(L ? Canon::LeftForeArm : Canon::RightForeArm);
-    h.probe.assign(s.size(), 0);
-    h.others.assign(s.size(), 1);
-    for (int j = 0; j < s.size(); ++j) {
-      int p = j;
-      while (p >= 0 && p != h.joint)
-        p = s.parents[p];
-      if (p == h.joint) h.probe[j] = 1, h.others[j] = 0;
-    }
-    // The forearm and any joint between it and the hand (a wrist bone) are not "the body"
-    // (only when the hand hangs from the forearm: a detached hand's chain leads to the root).
-    bool below_forearm = false;
-    for (int j = s.parents[h.joint]; j >= 0 && !below_forearm; j = s.parents[j])
-      below_forearm = j == h.forearm;
-    if (below_forearm)
-      for (int j = h.joint; j != h.forearm; j = s.parents[j])
-        h.others[j] = 0;
-    h.others[h.forearm] = 0;
+    rig_.hand_masks(L ? Side::Left : Side::Right, h.probe, h.others);
     h.palm_normal_rest = Vec3(0, -1, 0);
     h.finger_rest = (rig_.rest_position(h.joint) - rig_.rest_position(h.forearm)).normalized();
     // Palm vertex: the hand's extreme point along the palm normal, over the middle of the palm

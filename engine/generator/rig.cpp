@@ -97,8 +97,19 @@ Rig::Rig(const Character& character) : c_(&character) {
     detached_[j] = cp;
   }
   detached_rel_.assign(s.size(), Mat4::Identity());
-  for (int j = 0; j < s.size(); ++j)
-    if (detached_[j] >= 0) detached_rel_[j] = rw[detached_[j]].inverse() * rw[j];
+  for (int j = 0; j < s.size(); ++j) {
+    if (detached_[j] < 0) continue;
+    detached_rel_[j] = rw[detached_[j]].inverse() * rw[j];
+    // The joints below it, in index order (world() re-poses them after moving it).
+    Detached d{j, {}};
+    for (int k = j + 1; k < s.size(); ++k)
+      for (int a = s.parents[k]; a >= 0; a = s.parents[a])
+        if (a == j) {
+          d.below.push_back(k);
+          break;
+        }
+    detached_list_.push_back(std::move(d));
+  }
   if (map_.has(Canon::Hips)) {
     AlignOptions o;
     o.arms_only = true;
@@ -109,18 +120,7 @@ Rig::Rig(const Character& character) : c_(&character) {
       aligned_ = true;
       facing_ = sp.facing;
       rest_local_ = std::move(sp.local);
-      rw = std::move(sp.world);
-      // Detached joints turn and swing with the joint they follow.
-      for (int j = 0; j < s.size(); ++j) {
-        if (detached_[j] < 0) continue;
-        rw[j] = rw[detached_[j]] * detached_rel_[j];
-        const int pj = s.parents[j];
-        const Quat pr = pj >= 0 ? rot_of(rw[pj]) : Quat::Identity();
-        rest_local_[j].rotation = (pr.conjugate() * rot_of(rw[j])).normalized();
-        for (int k = j + 1; k < s.size(); ++k)
-          if (s.parents[k] >= 0 && detached_[k] < 0)
-            rw[k] = rw[s.parents[k]] * rest_local_[k].matrix();
-      }
+      rw = std::move(sp.world); // detached joints carried with the joints they follow
       for (int v = 0; v < character.mesh.vertex_count(); ++v)
         rest_mesh_[v] = skin_vertex(character, v, rw);
     }
@@ -148,6 +148,29 @@ int Rig::need(Canon c) const {
   return j;
 }
 
+void Rig::hand_masks(Side side, std::vector<char>& probe, std::vector<char>& into) const {
+  const Skeleton& s = c_->skeleton;
+  const bool L = side == Side::Left;
+  const int h = need(L ? Canon::LeftHand : Canon::RightHand);
+  const int fa = need(L ? Canon::LeftForeArm : Canon::RightForeArm);
+  probe.assign(s.size(), 0);
+  into.assign(s.size(), 1);
+  for (int j = 0; j < s.size(); ++j)
+    for (int a = j; a >= 0; a = s.parents[a])
+      if (a == h) {
+        probe[j] = 1;
+        into[j] = 0;
+        break;
+      }
+  bool below_forearm = false;
+  for (int j = s.parents[h]; j >= 0 && !below_forearm; j = s.parents[j])
+    below_forearm = j == fa;
+  if (below_forearm)
+    for (int j = s.parents[h]; j != fa; j = s.parents[j])
+      into[j] = 0;
+  into[fa] = 0;
+}
+
 float Rig::bone_length(Canon from, Canon to) const {
   return (rest_pos_[need(to)] - rest_pos_[need(from)]).norm();
 }
@@ -171,15 +194,11 @@ void Rig::world(const Pose& p, std::vector<Mat4>& out) const {
     out[j] = s.parents[j] < 0 ? l : Mat4(out[s.parents[j]] * l);
   }
   // Detached joints sit where the joint they follow carries them (their rotation as posed).
-  for (int j = 0; j < s.size(); ++j) {
-    if (detached_[j] < 0) continue;
-    out[j].block<3, 1>(0, 3) = (out[detached_[j]] * detached_rel_[j]).block<3, 1>(0, 3);
-    for (int k = j + 1; k < s.size(); ++k)
-      if (s.parents[k] >= 0 && detached_[k] < 0) {
-        bool below = false;
-        for (int a = s.parents[k]; a >= 0 && !below; a = s.parents[a])
-          below = a == j;
-        if (!below) continue;
+  for (const Detached& d : detached_list_) {
+    out[d.joint].block<3, 1>(0, 3) =
+        (out[detached_[d.joint]] * detached_rel_[d.joint]).block<3, 1>(0, 3);
+    for (int k : d.below)
+      if (detached_[k] < 0) {
         Transform t = rest_local_[k];
         t.rotation = p.local[k];
         out[k] = out[s.parents[k]] * t.matrix();
@@ -301,7 +320,7 @@ Motion Rig::to_motion(const std::vector<Pose>& frames, float fps, const std::str
     }
   // Detached joints: their local transform from where world() puts them (turned back with the
   // rest), relative to their parent in the written motion.
-  if (std::any_of(detached_.begin(), detached_.end(), [](int a) { return a >= 0; })) {
+  if (!detached_list_.empty()) {
     Mat4 back = Mat4::Identity();
     if (undo) {
       const Vec3 c = rest_pos_[hips];
@@ -312,9 +331,8 @@ Motion Rig::to_motion(const std::vector<Pose>& frames, float fps, const std::str
     for (int f = 0; f < m.frames; ++f) {
       world(frames[f], aligned_world);
       forward_kinematics(s, m, f, out_world);
-      for (int j = 0; j < s.size(); ++j) {
-        if (detached_[j] < 0) continue;
-        const int pj = s.parents[j];
+      for (const Detached& d : detached_list_) {
+        const int j = d.joint, pj = s.parents[j];
         const Mat4 parent = pj >= 0 ? out_world[pj] : Mat4::Identity();
         const Transform t = Transform::from_matrix(parent.inverse() * back * aligned_world[j]);
         m.rotation(f, j) = t.rotation;

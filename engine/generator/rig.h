@@ -50,6 +50,10 @@ public:
   /// Bone length from a canonical joint to the next one down the chain (e.g. Arm -> ForeArm).
   float bone_length(Canon from, Canon to) const;
 
+  /// Masks over skeleton joints for side s's hand: `probe` the hand joint and every joint below
+  /// it (fingers, a fist weighted to them); `into` the parts it can sink into: all but those,
+  /// the forearm and a wrist bone between forearm and hand (when the hand hangs from it).
+  void hand_masks(Side s, std::vector<char>& probe, std::vector<char>& into) const;
   /// The rest pose (the bind pose, aligned to the T-pose facing +Z when it was not one).
   Pose rest_pose() const;
   /// The mesh's vertex positions in that rest pose.
@@ -98,6 +102,11 @@ private:
   /// rig's foot under the root), else -1; and its rest transform relative to that parent.
   std::vector<int> detached_;
   std::vector<Mat4> detached_rel_;
+  struct Detached {
+    int joint;
+    std::vector<int> below; ///< its skeleton descendants, in index order
+  };
+  std::vector<Detached> detached_list_;          ///< the detached joints, in index order
   Mat3 hips_parent_rotation_ = Mat3::Identity(); ///< rotation of the hips' parent (rest, world)
   Mat3 hips_offset_to_local_ = Mat3::Identity(); ///< world offset -> hips' parent frame
   float height_ = 0;
