@@ -26,9 +26,8 @@ void bench_view(const bench::Options& o, bench::Report& r) {
   const int w = o.quick ? 640 : 1280, h = o.quick ? 360 : 720;
   const int vertices = o.quick ? 3000 : 20000;
   if (!std::getenv("DISPLAY")) {
-    r.note("no display (DISPLAY unset): run `xvfb-run -a -s \"-screen 0 1280x720x24\" tactile "
-           "bench view`; nothing measured");
-    return;
+    throw Error("bench view: no display (DISPLAY unset), nothing measured: run `xvfb-run -a -s "
+                "\"-screen 0 1280x720x24\" tactile bench view`");
   }
   auto source = std::make_shared<Character>(render::make_test_figure(1.8f, vertices));
   source->name = "source";
@@ -57,13 +56,11 @@ void bench_view(const bench::Options& o, bench::Report& r) {
   try {
     app = std::make_unique<viewer::ViewerApp>(vo, hooks);
   } catch (const Error& e) {
-    r.note(std::string("no viewer window: ") + e.what());
-    return;
+    throw Error(std::string("bench view: no viewer window, nothing measured: ") + e.what());
   }
   const auto t0 = std::chrono::steady_clock::now();
   if (!app->wait_ready(600)) {
-    r.note("the viewer did not finish loading in 600 s; nothing measured");
-    return;
+    throw Error("bench view: the viewer did not finish loading in 600 s; nothing measured");
   }
   r.add("load_s", std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), "s",
         "open: Retargeter set-up (contacts, correspondence) and the first copy retarget");

@@ -53,6 +53,9 @@ void files_section(ViewerState& s) {
   ImGui::InputText("clip", &s.clip);
   ImGui::InputText("targets", &s.targets_text);
   help("comma-separated target characters");
+  ImGui::InputFloat("BVH scale", &s.bvh_scale, 0, 0, "%.4g");
+  help("metres per file unit of the BVH files opened (0 = automatic, from the figure's "
+       "height); view --bvh-scale sets it");
   ImGui::PopItemWidth();
   if (ImGui::Button("Open")) s.open_from_fields();
   ImGui::SameLine();

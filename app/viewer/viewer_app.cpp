@@ -106,6 +106,7 @@ void ViewerState::open(const OpenRequest& r) {
   motion_path = r.motion;
   clip = r.clip;
   targets_text = join_commas(r.targets);
+  bvh_scale = r.bvh_scale;
   session->open(r, settings);
 }
 
@@ -154,7 +155,12 @@ void ViewerState::poll_messages() {
 
 void ViewerState::open_from_fields() {
   OpenRequest r;
-  if (scene) r.bvh_scale = scene->request.bvh_scale; // view --bvh-scale holds for the session
+  if (!std::isfinite(bvh_scale) || bvh_scale < 0) {
+    note(Message::Error, "BVH scale must be 0 (automatic) or a positive number of metres per "
+                         "file unit");
+    return;
+  }
+  r.bvh_scale = bvh_scale; // the Files field: view --bvh-scale until changed there
   r.source = source_path;
   r.motion = motion_path;
   r.clip = clip;
@@ -221,6 +227,7 @@ void apply_scene(ViewerState& s, SceneState st) {
     s.motion_path = st.request.motion;
     s.clip = st.request.clip;
     s.targets_text = join_commas(st.request.targets);
+    s.bvh_scale = st.request.bvh_scale;
     for (int id : s.mesh_ids)
       s.renderer->release(id);
     s.mesh_ids.clear();

@@ -51,6 +51,7 @@ struct ViewerState {
 
   // Text fields.
   std::string source_path, motion_path, clip, targets_text;
+  float bvh_scale = 0; ///< metres per BVH file unit for Open (0: automatic; view --bvh-scale)
   std::string export_path = "retargeted.glb", screenshot_path = "tactile-view.png";
   int export_target = 0;
   int plot_target = 0;

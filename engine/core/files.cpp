@@ -10,6 +10,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <random>
 #include <unistd.h>
 
@@ -26,6 +27,52 @@ char g_temp_paths[kTempSlots][kTempPathMax];
 std::atomic<bool> g_temp_reserved[kTempSlots]; // a ScopedTempFile owns the slot
 std::atomic<bool> g_temp_used[kTempSlots];     // its path is written: the handler may remove it
 
+// Temporary frame folders (ScopedTempFrameFolder), the same way.
+constexpr int kFolderSlots = 4;
+struct FolderSlot {
+  char folder[kTempPathMax];
+  char prefix[64];
+  char suffix[32];
+  char parent[kTempPathMax]; // removed when empty; "" for none
+  std::atomic<int> count;
+  std::atomic<bool> reserved, used;
+};
+FolderSlot g_folders[kFolderSlots];
+
+// Appends text to out (capacity kTempPathMax, NUL-terminated); false when it does not fit.
+bool append_text(char* out, size_t& n, const char* text) {
+  for (; *text; ++text) {
+    if (n + 1 >= kTempPathMax) return false;
+    out[n++] = *text;
+  }
+  out[n] = 0;
+  return true;
+}
+
+// Removes a frame folder's files, the folder and its empty parent: unlink and rmdir only, and
+// the names built by hand (snprintf is not async-signal-safe).
+void remove_frame_folder(const FolderSlot& f) {
+  char path[kTempPathMax];
+  const int count = f.count.load();
+  for (int i = 0; i <= count; ++i) {
+    size_t n = 0;
+    char digits[16];
+    int d = 0;
+    for (unsigned v = unsigned(i); v > 0 || d < 5; v /= 10)
+      digits[d++] = char('0' + v % 10);
+    char number[16];
+    for (int k = 0; k < d; ++k)
+      number[k] = digits[d - 1 - k];
+    number[d] = 0;
+    if (append_text(path, n, f.folder) && append_text(path, n, "/") &&
+        append_text(path, n, f.prefix) && append_text(path, n, number) &&
+        append_text(path, n, f.suffix))
+      ::unlink(path);
+  }
+  ::rmdir(f.folder);
+  if (f.parent[0]) ::rmdir(f.parent);
+}
+
 struct sigaction g_previous[3]; // SIGTERM, SIGHUP, SIGINT before ours
 constexpr int kCleanSignals[3] = {SIGTERM, SIGHUP, SIGINT};
 volatile sig_atomic_t g_in_handler = 0;
@@ -36,6 +83,8 @@ extern "C" void remove_temps_and_die(int sig) {
     g_in_handler = 1;
     for (int i = 0; i < kTempSlots; ++i)
       if (g_temp_used[i].load()) ::unlink(g_temp_paths[i]);
+    for (int i = 0; i < kFolderSlots; ++i)
+      if (g_folders[i].used.load()) remove_frame_folder(g_folders[i]);
     for (int k = 0; k < 3; ++k) {
       if (kCleanSignals[k] != sig) continue;
       const struct sigaction& old = g_previous[k];
@@ -89,16 +138,77 @@ ScopedTempFile::~ScopedTempFile() {
   g_temp_reserved[slot_].store(false);
 }
 
+ScopedTempFrameFolder::ScopedTempFrameFolder(const std::string& folder, const std::string& prefix,
+                                             const std::string& suffix,
+                                             const std::string& remove_if_empty) {
+  if (folder.size() >= kTempPathMax || prefix.size() >= sizeof FolderSlot::prefix ||
+      suffix.size() >= sizeof FolderSlot::suffix || remove_if_empty.size() >= kTempPathMax)
+    return;
+  install_temp_cleanup();
+  for (int i = 0; i < kFolderSlots; ++i) {
+    FolderSlot& f = g_folders[i];
+    bool expected = false;
+    if (!f.reserved.compare_exchange_strong(expected, true)) continue;
+    std::memcpy(f.folder, folder.c_str(), folder.size() + 1);
+    std::memcpy(f.prefix, prefix.c_str(), prefix.size() + 1);
+    std::memcpy(f.suffix, suffix.c_str(), suffix.size() + 1);
+    std::memcpy(f.parent, remove_if_empty.c_str(), remove_if_empty.size() + 1);
+    f.count.store(0);
+    f.used.store(true);
+    slot_ = i;
+    return;
+  }
+}
+
+ScopedTempFrameFolder::~ScopedTempFrameFolder() {
+  if (slot_ < 0) return;
+  g_folders[slot_].used.store(false);
+  g_folders[slot_].reserved.store(false);
+}
+
+void ScopedTempFrameFolder::set_count(int count) {
+  if (slot_ >= 0) g_folders[slot_].count.store(std::max(0, count));
+}
+
 void write_both(const std::string& first_path, const std::function<void()>& write_first,
                 const std::function<void()>& write_second) {
-  write_first();
+  // A file already at first_path is kept under a hidden name (a hard link: no copy) until the
+  // second output is written, so a failure can put it back.
+  std::error_code ec;
+  std::string kept;
+  if (!is_special_file(first_path) && fs::is_regular_file(first_path, ec)) {
+    const fs::path p(first_path);
+    const fs::path dir = p.parent_path().empty() ? fs::path(".") : p.parent_path();
+    std::string name = "."; // appended piecewise: GCC 12 -Wrestrict misreads the chain of +
+    name += p.filename().string();
+    name += ".previous-";
+    name += std::to_string(::getpid());
+    kept = (dir / name).string();
+    fs::remove(kept, ec);
+    fs::create_hard_link(first_path, kept, ec);
+    if (ec) fs::copy_file(first_path, kept, fs::copy_options::overwrite_existing, ec);
+    if (ec) kept.clear(); // cannot keep it: as before, a failure then loses it
+  }
+  std::optional<ScopedTempFile> kept_guard;
+  if (!kept.empty()) kept_guard.emplace(kept);
+  try {
+    write_first(); // atomic: on failure the previous file is untouched
+  } catch (...) {
+    if (!kept.empty()) fs::remove(kept, ec);
+    throw;
+  }
   try {
     write_second();
   } catch (...) {
-    std::error_code ec;
-    if (!is_special_file(first_path)) fs::remove(first_path, ec);
+    if (!kept.empty()) {
+      fs::rename(kept, first_path, ec); // the previous file back in place
+      if (ec) fs::remove(kept, ec);
+    } else if (!is_special_file(first_path)) {
+      fs::remove(first_path, ec);
+    }
     throw;
   }
+  if (!kept.empty()) fs::remove(kept, ec);
 }
 
 bool is_special_file(const std::string& path) {

@@ -40,10 +40,31 @@ private:
   int slot_ = -1;
 };
 
+/// A temporary folder of numbered files (frames being rendered) removed when the process is
+/// ended by SIGTERM, SIGHUP or SIGINT while it is in scope: the files
+/// `<folder>/<prefix><index, at least 5 digits><suffix>` for index 0 .. the count last set
+/// (the one being written included), then the folder, then `remove_if_empty` when it is empty
+/// by then (an output folder the writer created). At most 4 at once are tracked. The same
+/// signal handling as ScopedTempFile.
+class ScopedTempFrameFolder {
+public:
+  ScopedTempFrameFolder(const std::string& folder, const std::string& prefix,
+                        const std::string& suffix, const std::string& remove_if_empty = "");
+  ~ScopedTempFrameFolder();
+  ScopedTempFrameFolder(const ScopedTempFrameFolder&) = delete;
+  ScopedTempFrameFolder& operator=(const ScopedTempFrameFolder&) = delete;
+  /// Files 0 .. count-1 are written (file `count` may be in progress).
+  void set_count(int count);
+
+private:
+  int slot_ = -1;
+};
+
 /// Runs `write_first` then `write_second` (each writes one output, e.g. a file and its report);
 /// when the second throws, the first's file is removed again (unless it is a device or FIFO)
 /// before the error goes on: a command never leaves half of its outputs. A file that was at
-/// first_path before is then gone too (the first write had replaced it).
+/// first_path before is put back then (kept meanwhile under a hidden hard link in its folder),
+/// so a failed command leaves the earlier outputs as they were.
 void write_both(const std::string& first_path, const std::function<void()>& write_first,
                 const std::function<void()>& write_second);
 

@@ -218,6 +218,8 @@ public:
       cleanup();
       throw Error(out.path, "cannot write into the folder: " + ec.message());
     }
+    guard_ = std::make_unique<ScopedTempFrameFolder>(tmp_, "frame_", ".png",
+                                                     created_dir_ ? dir_ : std::string());
   }
   ~PngSink() override {
     if (!done_) cleanup();
@@ -231,6 +233,7 @@ public:
     if (f) ok = (std::fclose(f) == 0) && ok;
     if (!ok) throw Error((fs::path(dir_) / name).string(), "write failed (disk full?)");
     ++frames_;
+    guard_->set_count(frames_);
   }
 
   void finish() override {
@@ -270,6 +273,7 @@ private:
   std::string dir_, tmp_;
   bool created_dir_ = false, done_ = false;
   int frames_ = 0;
+  std::unique_ptr<ScopedTempFrameFolder> guard_; // removed if a signal ends us
 };
 
 } // namespace

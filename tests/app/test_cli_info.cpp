@@ -183,3 +183,14 @@ TEST_CASE("tactile bench io --json prints named figures", "[app]") {
   CHECK(run_command(tactile_cmd("bench no_such_area"), &out) == 2);
   CHECK(out.find("io") != std::string::npos);
 }
+
+TEST_CASE("tactile bench view without a display fails and says how to run it", "[app]") {
+  std::string out;
+  const int rc =
+      run_command("env -u DISPLAY " + tactile_cmd("bench view --quick --runs 1 --json 2>&1"), &out);
+  INFO(out);
+  CHECK(rc == 1); // a script must not read an empty figure list as a measurement
+  CHECK(out.find("no display") != std::string::npos);
+  CHECK(out.find("xvfb-run") != std::string::npos);
+  CHECK(out.find("\"figures\"") == std::string::npos);
+}

@@ -31,7 +31,8 @@ TEST_CASE("a device is written in place: /dev/null takes it, /dev/full fails, bo
   CHECK_FALSE(is_special_file("/no/such/file"));
 }
 
-TEST_CASE("write_both leaves neither output when the second fails", "[core]") {
+TEST_CASE("write_both leaves neither new output when the second fails, and puts back the old",
+          "[core]") {
   test::TempDir dir;
   const std::string a = dir.file("motion.glb"), b = dir.file("missing/report.json");
   CHECK_THROWS_WITH(write_both(
@@ -46,6 +47,25 @@ TEST_CASE("write_both leaves neither output when the second fails", "[core]") {
       [&] { write_file_atomic(c, std::string("{}")); });
   CHECK(fs::exists(a));
   CHECK(fs::exists(c));
+  // A failure puts back what was at the first path before (no hidden copy left beside it).
+  write_file_atomic(a, std::string("old glb"));
+  CHECK_THROWS(write_both(
+      a, [&] { write_file_atomic(a, std::string("new glb")); },
+      [&] { write_file_atomic(b, std::string("{}")); }));
+  CHECK(read_file_text(a) == "old glb");
+  for (const auto& e : fs::directory_iterator(dir.path))
+    CHECK(e.path().filename().string().find(".previous-") == std::string::npos);
+  // Success replaces it and leaves no hidden copy either; a first write that fails keeps it.
+  write_both(
+      a, [&] { write_file_atomic(a, std::string("new glb")); },
+      [&] { write_file_atomic(c, std::string("{}")); });
+  CHECK(read_file_text(a) == "new glb");
+  CHECK_THROWS(write_both(
+      a, [&] { throw Error(a, "export failed"); },
+      [&] { write_file_atomic(c, std::string("{}")); }));
+  CHECK(read_file_text(a) == "new glb");
+  for (const auto& e : fs::directory_iterator(dir.path))
+    CHECK(e.path().filename().string().find(".previous-") == std::string::npos);
   // A first output that is a device is never removed.
   CHECK_THROWS(write_both(
       "/dev/null", [] { write_file_atomic("/dev/null", std::string("x")); },
@@ -75,4 +95,31 @@ TEST_CASE("a temporary output is removed when SIGTERM ends the process", "[core]
     CHECK_FALSE(fs::exists(dropped));
     CHECK(fs::exists(kept));
   }
+}
+
+TEST_CASE("a folder of frames being written is removed when SIGTERM ends the process", "[core]") {
+  test::TempDir dir;
+  const fs::path out = dir.path / "frames", tmp = out / ".partial-1";
+  const fs::path other = dir.path / "kept", other_tmp = other / ".partial-2";
+  const pid_t pid = ::fork();
+  REQUIRE(pid >= 0);
+  if (pid == 0) {
+    fs::create_directories(tmp);
+    fs::create_directories(other_tmp);
+    { // released by its owner (frames moved into place): not removed any more
+      ScopedTempFrameFolder done(other_tmp.string(), "frame_", ".png", other.string());
+    }
+    ScopedTempFrameFolder guard(tmp.string(), "frame_", ".png", out.string());
+    for (int i = 0; i < 3; ++i)
+      write_file_atomic((tmp / ("frame_0000" + std::to_string(i) + ".png")).string(), "png");
+    guard.set_count(2); // frame 2 still being written
+    ::kill(::getpid(), SIGTERM);
+    ::_exit(0); // not reached
+  }
+  int status = 0;
+  REQUIRE(::waitpid(pid, &status, 0) == pid);
+  CHECK_FALSE((WIFEXITED(status) && WEXITSTATUS(status) == 0));
+  CHECK_FALSE(fs::exists(tmp));
+  CHECK_FALSE(fs::exists(out)); // the output folder the writer created, empty again
+  CHECK(fs::exists(other_tmp));
 }

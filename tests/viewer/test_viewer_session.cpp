@@ -13,6 +13,7 @@
 #include "tests/support.h"
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -311,4 +312,38 @@ TEST_CASE("viewer export: .glb and .bvh written whole and reloadable; bad paths 
     left.push_back(e.path().filename().string());
   std::sort(left.begin(), left.end());
   CHECK(left == std::vector<std::string>{"out.bvh", "out.glb", "plain.txt"});
+}
+
+TEST_CASE("viewer Open: the BVH scale field goes with the request; a bad one is refused",
+          "[viewer]") {
+  std::atomic<int> loads{0};
+  std::atomic<float> seen{-1.0f};
+  ViewerState s;
+  s.session = std::make_unique<Session>([&](const OpenRequest& r) -> LoadedInputs {
+    ++loads;
+    seen = r.bvh_scale;
+    throw Error(r.source, "not loaded (test)");
+  });
+  s.source_path = "walk.bvh";
+  s.targets_text = "target.glb";
+  s.bvh_scale = 0.025f; // as view --bvh-scale 0.025 sets it, or typed in the Files panel
+  s.open_from_fields();
+  REQUIRE(s.session->wait_idle(60));
+  CHECK(loads == 1);
+  CHECK(seen == 0.025f);
+  CHECK(s.bvh_scale == 0.025f); // shown again after the open
+  s.bvh_scale = 0.0f;           // back to automatic
+  s.open_from_fields();
+  REQUIRE(s.session->wait_idle(60));
+  CHECK(seen == 0.0f);
+  s.poll_messages();
+  s.errors.clear();
+  for (float bad : {-1.0f, NAN}) {
+    s.bvh_scale = bad;
+    s.open_from_fields();
+    REQUIRE(s.session->wait_idle(60));
+    CHECK(loads == 2); // not opened
+    REQUIRE_FALSE(s.errors.empty());
+    CHECK(s.errors.back().find("BVH scale") != std::string::npos);
+  }
 }
