@@ -20,13 +20,18 @@ Vec3 joint_pos(const Author& a, const Pose& p, Canon c) {
   return a.world(p)[a.rig().need(c)].block<3, 1>(0, 3);
 }
 
-// The same pose with side s's palm moved `away` along the surface normal of its target.
+void lift_hand(const Author& a, Pose& p, Side s);
+
+// The same pose with side s's palm moved `away` along the surface normal of its target, and
+// the hand lifted out of the body where another part of it would sink in (on a bulky body the
+// palm's stand-off alone can leave the rest of the hand inside).
 Pose approach_pose(const Author& a, const Pose& contact_pose, Side s, int target_vertex,
                    const Vec3& finger_hint, const Vec3& pole, float away) {
   Pose p = contact_pose;
   Vec3 point = a.vertex(contact_pose, target_vertex);
   Vec3 n = a.normal(contact_pose, target_vertex);
   a.place_palm_at(p, s, point + n * away, n, finger_hint, pole);
+  lift_hand(a, p, s);
   return p;
 }
 
@@ -89,6 +94,81 @@ void check_depth(const Author& a, const Pose& p, const char* what) {
   }
 }
 
+// Lifts side s's hand out of the body in pose p, along the body's normal where it sinks
+// deepest, by turning the upper arm about the shoulder (the rest of the arm follows rigidly, so
+// a key that needs no lift is unchanged and a small lift is a small turn).
+void lift_hand(const Author& a, Pose& p, Side s) {
+  const float s_ = a.scale();
+  const int arm = a.rig().need(s == Side::Left ? Canon::LeftArm : Canon::RightArm);
+  const Canon arm_c = s == Side::Left ? Canon::LeftArm : Canon::RightArm;
+  for (int it = 0; it < 8; ++it) {
+    const float depth = a.hand_depth(p, s);
+    if (depth <= 0.0002f * s_) return;
+    Author::Deepest d;
+    if (!a.deepest(p, s, a.hand(s).others, d)) return;
+    const Vec3 n = a.normal(p, d.other_vertex);
+    const Vec3 hv = a.vertex(p, d.hand_vertex);
+    const std::vector<Mat4> w = a.world(p);
+    const Vec3 shoulder = w[arm].block<3, 1>(0, 3);
+    const Vec3 from = hv - shoulder, to = hv + n * (depth + 0.0005f * s_) - shoulder;
+    if (from.norm() < 1e-6f || to.norm() < 1e-6f) return;
+    const Quat turn = Quat::FromTwoVectors(from, to);
+    a.rig().set_deltas(p, {{arm_c, (turn * a.rig().delta(p, arm, w)).normalized()}});
+  }
+}
+
+// Timeline::move, unless a hand would sink more than the contact tolerance (4 mm, scaled) into
+// the body on the way: joint-space interpolation can sweep a hand through a bulky belly or a
+// beard between two clear poses. The move is then a path of three keys per frame on the same
+// interpolation, each key's sunk hand lifted out (lift_hand) so that it glides over the surface;
+// the ends stay. Moves that stay within the tolerance, and those the lift does not make at most
+// half as deep, are plain moves.
+void move_clear(const Author& a, Timeline& tl, const Pose& to, float seconds) {
+  const Pose from = tl.current();
+  const int frames = std::max(2, int(std::lround(seconds * kFps)));
+  const float tolerance = 0.004f * a.scale();
+  auto keys_of = [&](int n) {
+    std::vector<Pose> keys(n);
+    for (int k = 1; k < n; ++k)
+      keys[k - 1] = interpolate(from, to, float(k) / float(n));
+    keys[n - 1] = to;
+    return keys;
+  };
+  std::vector<Pose> keys = keys_of(frames);
+  float worst = 0;
+  for (int k = 0; k + 1 < frames; ++k)
+    for (Side s : {Side::Left, Side::Right})
+      worst = std::max(worst, a.hand_depth(keys[k], s));
+  if (worst <= tolerance) {
+    tl.move(to, seconds);
+    return;
+  }
+  // Three keys per frame: a hand can go from touching to deep within a frame's step.
+  keys = keys_of(3 * frames);
+  float plain = 0; // the plain move's depth at those keys
+  for (size_t k = 0; k + 1 < keys.size(); ++k)
+    for (Side s : {Side::Left, Side::Right}) {
+      plain = std::max(plain, a.hand_depth(keys[k], s));
+      lift_hand(a, keys[k], s);
+    }
+  // Kept only when the lifted path (its keys and the poses halfway between them) is at most half
+  // as deep: a hand vertex that passes through a thin part (a fist's fingers, a beard) reads as
+  // deep on the part's far side for one key, and lifting it there would only jerk the hand.
+  float lifted = 0;
+  Pose previous = from;
+  for (const Pose& k : keys) {
+    const Pose half = interpolate(previous, k, 0.5f);
+    for (Side s : {Side::Left, Side::Right})
+      lifted = std::max({lifted, a.hand_depth(half, s), a.hand_depth(k, s)});
+    previous = k;
+  }
+  if (lifted > std::max(tolerance, 0.5f * plain)) {
+    tl.move(to, seconds);
+    return;
+  }
+  tl.path(keys, seconds);
+}
+
 // ---------------------------------------------------------------- clap
 
 void clap(const Author& a, Timeline& tl, int claps) {
@@ -140,14 +220,14 @@ void clap(const Author& a, Timeline& tl, int claps) {
     if (right_probe[j]) right_hand.push_back(j);
   auto contacts = a.contact(closed, Side::Left, right_hand);
   check_depth(a, closed, "clap");
-  tl.move(raised, 0.75f);
+  move_clear(a, tl, raised, 0.75f);
   for (int k = 0; k < claps; ++k) {
-    tl.move(closed, k == 0 ? 0.22f : 0.16f);
+    move_clear(a, tl, closed, k == 0 ? 0.22f : 0.16f);
     tl.hold(2.0f / kFps, contacts);
-    tl.move(open, 0.2f);
+    move_clear(a, tl, open, 0.2f);
   }
   tl.hold(0.1f);
-  tl.move(idle, 0.8f);
+  move_clear(a, tl, idle, 0.8f);
 }
 
 // ---------------------------------------------------------------- hands on hips
@@ -201,11 +281,11 @@ void hands_on_hips(const Author& a, Timeline& tl) {
     approach = approach_pose(a, approach, k == 0 ? Side::Left : Side::Right, tv[k], fingers,
                              Vec3(sx, 0, -0.5f), 0.07f * s);
   }
-  tl.move(approach, 0.9f);
-  tl.move(contact, 0.45f);
+  move_clear(a, tl, approach, 0.9f);
+  move_clear(a, tl, contact, 0.45f);
   tl.hold(1.3f, all);
-  tl.move(approach, 0.35f);
-  tl.move(idle, 0.8f);
+  move_clear(a, tl, approach, 0.35f);
+  move_clear(a, tl, idle, 0.8f);
 }
 
 // ---------------------------------------------------------------- one hand on a body part
@@ -225,11 +305,11 @@ void one_hand(const Author& a, Timeline& tl, const OneHand& h, const char* what,
   auto entries = a.touch(contact, h.side, tv, h.fingers, h.pole, joints_of(a.rig(), h.others));
   check_depth(a, contact, what);
   Pose approach = approach_pose(a, contact, h.side, tv, h.fingers, h.pole, 0.07f * s);
-  tl.move(approach, 0.9f);
-  tl.move(contact, 0.45f);
+  move_clear(a, tl, approach, 0.9f);
+  move_clear(a, tl, contact, 0.45f);
   tl.hold(1.2f, entries);
-  tl.move(approach, 0.35f);
-  tl.move(a.idle(), 0.8f);
+  move_clear(a, tl, approach, 0.35f);
+  move_clear(a, tl, a.idle(), 0.8f);
 }
 
 OneHand head_spec(const Author& a) {
@@ -338,11 +418,11 @@ void hands_on_knees(const Author& a, Timeline& tl) {
     approach = approach_pose(a, approach, L ? Side::Left : Side::Right, tvs[k], fingers_down,
                              Vec3(L ? 1.0f : -1.0f, 0.3f, -0.4f), 0.06f * s);
   }
-  tl.move(approach, 1.1f);
-  tl.move(contact, 0.4f);
+  move_clear(a, tl, approach, 1.1f);
+  move_clear(a, tl, contact, 0.4f);
   tl.hold(1.3f, all);
-  tl.move(approach, 0.35f);
-  tl.move(idle, 1.0f);
+  move_clear(a, tl, approach, 0.35f);
+  move_clear(a, tl, idle, 1.0f);
 }
 
 // ---------------------------------------------------------------- arms crossed
@@ -462,15 +542,15 @@ void arms_crossed(const Author& a, Timeline& tl) {
   // goes the other way round.
   Pose right_first = approach;
   copy_arm(a, right_first, via, Side::Left);
-  tl.move(via, 0.55f);
-  tl.move(right_first, 0.4f);
-  tl.move(approach, 0.4f);
+  move_clear(a, tl, via, 0.55f);
+  move_clear(a, tl, right_first, 0.4f);
+  move_clear(a, tl, approach, 0.4f);
   tl.path(in, 0.45f);
   tl.hold(1.4f, join(cl, cr));
   tl.path(out, 0.4f);
-  tl.move(right_first, 0.35f);
-  tl.move(via, 0.35f);
-  tl.move(idle, 0.7f);
+  move_clear(a, tl, right_first, 0.35f);
+  move_clear(a, tl, via, 0.35f);
+  move_clear(a, tl, idle, 0.7f);
 }
 
 // The frames next to an annotated contact run where the same pairs already touch (the last

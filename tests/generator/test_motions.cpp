@@ -500,7 +500,8 @@ TEST_CASE("motions on the shared characters: A-pose, IK feet, fists, wrist bones
   // Each exercises one rig trait: the male base mesh is an A-pose facing +X; the Barbarian has
   // a wrist bone between forearm and hand; the Monk's fists are weighted to finger bones and its
   // feet hang from the root; the mannequin's arms are short for a clap 27 cm out and for its
-  // knees at a 75 degree bend.
+  // knees at a 75 degree bend; its hand-on-head swept the hand 30 mm (as deep as the check
+  // looks) into the body on the way to the head, between two clear poses.
   const Case cases[] = {
       {"characters/male_base_mesh/male_base_mesh.glb", "hands-on-hips"},
       {"characters/male_base_mesh/male_base_mesh.glb", "walk"},
@@ -509,6 +510,7 @@ TEST_CASE("motions on the shared characters: A-pose, IK feet, fists, wrist bones
       {"characters/quaternius_rpg_monk/Monk.gltf", "walk"},
       {"characters/gdquest_mannequiny/mannequiny-0.3.0.glb", "clap"},
       {"characters/gdquest_mannequiny/mannequiny-0.3.0.glb", "hands-on-knees"},
+      {"characters/gdquest_mannequiny/mannequiny-0.3.0.glb", "hand-on-head"},
       {"characters/cesium_man/CesiumMan.glb", "hand-on-head"},
   };
   for (const Case& k : cases) {
