@@ -32,11 +32,11 @@ int run(int argc, char** argv) {
               "facing the character's own forward; feet of an IK rig (under the root) follow\n"
               "the legs. Contacts are placed on C's own surface: on C, annotated vertex pairs\n"
               "are within 5 mm and at the contact poses no hand sinks deeper than 4 mm (at\n"
-              "1.75 m; scaled with C's height); a move between poses that would sweep a hand\n"
-              "deeper into the body is lifted out along its surface. The summary's max hand\n"
-              "depth covers every frame, with the frame. A contact C cannot make (out of its arm's "
-              "reach, a hand\n"
-              "that sinks into the body wherever it touches) is refused, saying so. 30 fps.\n"
+              "1.75 m; scaled with C's height); a move between poses that would sweep a\n"
+              "hand deeper into the body is lifted out along its surface where that at least\n"
+              "halves the depth. The summary's max hand depth covers every frame, with the\n"
+              "frame. A contact C cannot make (out of its arm's reach, a hand that sinks into\n"
+              "the body wherever it touches) is refused, saying so. 30 fps.\n"
               "Motions: " +
                   motion_list() +
                   ".\n"

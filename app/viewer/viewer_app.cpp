@@ -142,7 +142,8 @@ void ViewerState::drop(std::vector<std::string> paths) {
 void ViewerState::open_dropped(DropRole role) {
   if (dropped.empty()) return;
   // The open files are the shown scene's (the text fields may hold unsubmitted edits).
-  const OpenRequest r = drop_request(scene ? scene->request : OpenRequest{}, dropped, role);
+  OpenRequest r = drop_request(scene ? scene->request : OpenRequest{}, dropped, role);
+  if (!scene) r.bvh_scale = bvh_scale; // nothing shown yet: view --bvh-scale, in the field
   dropped.clear();
   open(r);
 }

@@ -184,13 +184,18 @@ void write_both(const std::string& first_path, const std::function<void()>& writ
     name += ".previous-";
     name += std::to_string(::getpid());
     kept = (dir / name).string();
+  }
+  std::optional<ScopedTempFile> kept_guard; // registered before the link exists
+  if (!kept.empty()) {
+    kept_guard.emplace(kept);
     fs::remove(kept, ec);
     fs::create_hard_link(first_path, kept, ec);
     if (ec) fs::copy_file(first_path, kept, fs::copy_options::overwrite_existing, ec);
-    if (ec) kept.clear(); // cannot keep it: as before, a failure then loses it
+    if (ec) { // cannot keep it (a partial copy is removed): as before, a failure then loses it
+      fs::remove(kept, ec);
+      kept.clear();
+    }
   }
-  std::optional<ScopedTempFile> kept_guard;
-  if (!kept.empty()) kept_guard.emplace(kept);
   try {
     write_first(); // atomic: on failure the previous file is untouched
   } catch (...) {
@@ -202,7 +207,7 @@ void write_both(const std::string& first_path, const std::function<void()>& writ
   } catch (...) {
     if (!kept.empty()) {
       fs::rename(kept, first_path, ec); // the previous file back in place
-      if (ec) fs::remove(kept, ec);
+      if (ec) kept_guard.reset();       // it could not be: it stays under the hidden name
     } else if (!is_special_file(first_path)) {
       fs::remove(first_path, ec);
     }

@@ -23,15 +23,15 @@ Vec3 joint_pos(const Author& a, const Pose& p, Canon c) {
 void lift_hand(const Author& a, Pose& p, Side s);
 
 // The same pose with side s's palm moved `away` along the surface normal of its target, and
-// the hand lifted out of the body where another part of it would sink in (on a bulky body the
-// palm's stand-off alone can leave the rest of the hand inside).
+// the hand lifted out of the body where it would sink in deeper than the contact tolerance (4
+// mm, scaled; on a bulky body the palm's stand-off alone can leave the rest of the hand inside).
 Pose approach_pose(const Author& a, const Pose& contact_pose, Side s, int target_vertex,
                    const Vec3& finger_hint, const Vec3& pole, float away) {
   Pose p = contact_pose;
   Vec3 point = a.vertex(contact_pose, target_vertex);
   Vec3 n = a.normal(contact_pose, target_vertex);
   a.place_palm_at(p, s, point + n * away, n, finger_hint, pole);
-  lift_hand(a, p, s);
+  if (a.hand_depth(p, s) > 0.004f * a.scale()) lift_hand(a, p, s); // the contact tolerance
   return p;
 }
 
@@ -121,8 +121,9 @@ void lift_hand(const Author& a, Pose& p, Side s) {
 // the body on the way: joint-space interpolation can sweep a hand through a bulky belly or a
 // beard between two clear poses. The move is then a path of three keys per frame on the same
 // interpolation, each key's sunk hand lifted out (lift_hand) so that it glides over the surface;
-// the ends stay. Moves that stay within the tolerance, and those the lift does not make at most
-// half as deep, are plain moves.
+// the ends stay. The lifted path is kept when it is within the tolerance or at most half as deep
+// as the plain move (checked at its keys and halfway between them); otherwise, and for moves
+// within the tolerance, the plain move.
 void move_clear(const Author& a, Timeline& tl, const Pose& to, float seconds) {
   const Pose from = tl.current();
   const int frames = std::max(2, int(std::lround(seconds * kFps)));
@@ -162,7 +163,7 @@ void move_clear(const Author& a, Timeline& tl, const Pose& to, float seconds) {
       lifted = std::max({lifted, a.hand_depth(half, s), a.hand_depth(k, s)});
     previous = k;
   }
-  if (lifted > std::max(tolerance, 0.5f * plain)) {
+  if (lifted > std::max(tolerance, 0.5f * plain)) { // i.e. kept when <= either
     tl.move(to, seconds);
     return;
   }

@@ -252,6 +252,7 @@ public:
     }
     fs::remove_all(tmp_, ec);
     done_ = true;
+    guard_.reset(); // the frames are in place: a later signal must not touch the folder
   }
 
   int frames() const override { return frames_; }

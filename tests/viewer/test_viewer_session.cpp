@@ -331,18 +331,24 @@ TEST_CASE("viewer Open: the BVH scale field goes with the request; a bad one is 
   REQUIRE(s.session->wait_idle(60));
   CHECK(loads == 1);
   CHECK(seen == 0.025f);
-  CHECK(s.bvh_scale == 0.025f); // shown again after the open
-  s.bvh_scale = 0.0f;           // back to automatic
+  s.bvh_scale = 0.0f; // back to automatic
   s.open_from_fields();
   REQUIRE(s.session->wait_idle(60));
   CHECK(seen == 0.0f);
+  // A file dropped before anything is shown opens at the field's scale too.
+  s.bvh_scale = 0.01f;
+  s.drop({"dropped.bvh"});
+  s.open_dropped(DropRole::Source);
+  REQUIRE(s.session->wait_idle(60));
+  CHECK(seen == 0.01f);
+  CHECK(loads == 3);
   s.poll_messages();
   s.errors.clear();
   for (float bad : {-1.0f, NAN}) {
     s.bvh_scale = bad;
     s.open_from_fields();
     REQUIRE(s.session->wait_idle(60));
-    CHECK(loads == 2); // not opened
+    CHECK(loads == 3); // not opened
     REQUIRE_FALSE(s.errors.empty());
     CHECK(s.errors.back().find("BVH scale") != std::string::npos);
   }
