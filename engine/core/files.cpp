@@ -10,7 +10,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
-#include <optional>
+#include <memory>
 #include <random>
 #include <unistd.h>
 
@@ -24,6 +24,7 @@ namespace {
 constexpr int kTempSlots = 16;
 constexpr size_t kTempPathMax = 4096;
 char g_temp_paths[kTempSlots][kTempPathMax];
+char g_temp_restore[kTempSlots][kTempPathMax]; // "" = remove; else renamed back to this path
 std::atomic<bool> g_temp_reserved[kTempSlots]; // a ScopedTempFile owns the slot
 std::atomic<bool> g_temp_used[kTempSlots];     // its path is written: the handler may remove it
 
@@ -82,7 +83,12 @@ extern "C" void remove_temps_and_die(int sig) {
   if (!g_in_handler) { // a handler that chains back to ours must not loop
     g_in_handler = 1;
     for (int i = 0; i < kTempSlots; ++i)
-      if (g_temp_used[i].load()) ::unlink(g_temp_paths[i]);
+      if (g_temp_used[i].load()) {
+        if (g_temp_restore[i][0])
+          ::rename(g_temp_paths[i], g_temp_restore[i]);
+        else
+          ::unlink(g_temp_paths[i]);
+      }
     for (int i = 0; i < kFolderSlots; ++i)
       if (g_folders[i].used.load()) remove_frame_folder(g_folders[i]);
     for (int k = 0; k < 3; ++k) {
@@ -119,13 +125,14 @@ void install_temp_cleanup() {
 
 } // namespace
 
-ScopedTempFile::ScopedTempFile(const std::string& path) {
-  if (path.size() >= kTempPathMax) return;
+ScopedTempFile::ScopedTempFile(const std::string& path, const std::string& restore_to) {
+  if (path.size() >= kTempPathMax || restore_to.size() >= kTempPathMax) return;
   install_temp_cleanup();
   for (int i = 0; i < kTempSlots; ++i) {
     bool expected = false;
     if (!g_temp_reserved[i].compare_exchange_strong(expected, true)) continue;
     std::memcpy(g_temp_paths[i], path.c_str(), path.size() + 1);
+    std::memcpy(g_temp_restore[i], restore_to.c_str(), restore_to.size() + 1);
     g_temp_used[i].store(true);
     slot_ = i;
     return;
@@ -185,9 +192,9 @@ void write_both(const std::string& first_path, const std::function<void()>& writ
     name += std::to_string(::getpid());
     kept = (dir / name).string();
   }
-  std::optional<ScopedTempFile> kept_guard; // registered before the link exists
+  std::unique_ptr<ScopedTempFile> kept_guard; // registered before the link exists
   if (!kept.empty()) {
-    kept_guard.emplace(kept);
+    kept_guard = std::make_unique<ScopedTempFile>(kept);
     fs::remove(kept, ec);
     fs::create_hard_link(first_path, kept, ec);
     if (ec) fs::copy_file(first_path, kept, fs::copy_options::overwrite_existing, ec);
@@ -202,6 +209,13 @@ void write_both(const std::string& first_path, const std::function<void()>& writ
     if (!kept.empty()) fs::remove(kept, ec);
     throw;
   }
+  // A signal during the second write puts the previous file back, or removes the new one.
+  std::unique_ptr<ScopedTempFile> first_guard;
+  kept_guard.reset();
+  if (!kept.empty())
+    kept_guard = std::make_unique<ScopedTempFile>(kept, first_path);
+  else if (!is_special_file(first_path))
+    first_guard = std::make_unique<ScopedTempFile>(first_path);
   try {
     write_second();
   } catch (...) {

@@ -31,7 +31,8 @@ void check_writable(const std::string& path);
 /// none, ends the process as the signal would); an ignored signal stays ignored.
 class ScopedTempFile {
 public:
-  explicit ScopedTempFile(const std::string& path);
+  /// With `restore_to`, the signal renames `path` to it instead (a kept earlier file put back).
+  explicit ScopedTempFile(const std::string& path, const std::string& restore_to = "");
   ~ScopedTempFile();
   ScopedTempFile(const ScopedTempFile&) = delete;
   ScopedTempFile& operator=(const ScopedTempFile&) = delete;
@@ -64,7 +65,8 @@ private:
 /// when the second throws, the first's file is removed again (unless it is a device or FIFO)
 /// before the error goes on: a command never leaves half of its outputs. A file that was at
 /// first_path before is put back then (kept meanwhile under a hidden hard link in its folder),
-/// so a failed command leaves the earlier outputs as they were.
+/// so a failed command leaves the earlier outputs as they were; so does SIGTERM, SIGHUP or
+/// SIGINT during the second write (the first's new file removed or the earlier one put back).
 void write_both(const std::string& first_path, const std::function<void()>& write_first,
                 const std::function<void()>& write_second);
 

@@ -123,3 +123,26 @@ TEST_CASE("a folder of frames being written is removed when SIGTERM ends the pro
   CHECK_FALSE(fs::exists(out)); // the output folder the writer created, empty again
   CHECK(fs::exists(other_tmp));
 }
+
+TEST_CASE("a signal during write_both's second write leaves the earlier outputs", "[core]") {
+  test::TempDir dir;
+  const std::string a = dir.file("motion.glb"), fresh = dir.file("new.glb");
+  write_file_atomic(a, std::string("old glb"));
+  for (const std::string& first : {a, fresh}) {
+    const pid_t pid = ::fork();
+    REQUIRE(pid >= 0);
+    if (pid == 0) {
+      write_both(
+          first, [&] { write_file_atomic(first, std::string("new glb")); },
+          [&] { ::kill(::getpid(), SIGTERM); }); // ended while writing the report
+      ::_exit(0);                                // not reached
+    }
+    int status = 0;
+    REQUIRE(::waitpid(pid, &status, 0) == pid);
+    CHECK_FALSE((WIFEXITED(status) && WEXITSTATUS(status) == 0));
+  }
+  CHECK(read_file_text(a) == "old glb"); // put back
+  CHECK_FALSE(fs::exists(fresh));        // no earlier file: the new one removed
+  for (const auto& e : fs::directory_iterator(dir.path))
+    CHECK(e.path().filename().string().find(".previous-") == std::string::npos);
+}
