@@ -20,7 +20,7 @@ Vec3 joint_pos(const Author& a, const Pose& p, Canon c) {
   return a.world(p)[a.rig().need(c)].block<3, 1>(0, 3);
 }
 
-void lift_hand(const Author& a, Pose& p, Side s);
+float lift_hand(const Author& a, Pose& p, Side s, float start_above = 0);
 
 // The same pose with side s's palm moved `away` along the surface normal of its target, and
 // the hand lifted out of the body where it would sink in deeper than the contact tolerance (4
@@ -31,7 +31,7 @@ Pose approach_pose(const Author& a, const Pose& contact_pose, Side s, int target
   Vec3 point = a.vertex(contact_pose, target_vertex);
   Vec3 n = a.normal(contact_pose, target_vertex);
   a.place_palm_at(p, s, point + n * away, n, finger_hint, pole);
-  if (a.hand_depth(p, s) > 0.004f * a.scale()) lift_hand(a, p, s); // the contact tolerance
+  lift_hand(a, p, s, 0.004f * a.scale()); // past the contact tolerance only
   return p;
 }
 
@@ -96,25 +96,29 @@ void check_depth(const Author& a, const Pose& p, const char* what) {
 
 // Lifts side s's hand out of the body in pose p, along the body's normal where it sinks
 // deepest, by turning the upper arm about the shoulder (the rest of the arm follows rigidly, so
-// a key that needs no lift is unchanged and a small lift is a small turn).
-void lift_hand(const Author& a, Pose& p, Side s) {
+// a key that needs no lift is unchanged and a small lift is a small turn). Nothing is lifted
+// unless the hand sinks deeper than `start_above`. Returns the depth before the lift.
+float lift_hand(const Author& a, Pose& p, Side s, float start_above) {
   const float s_ = a.scale();
-  const int arm = a.rig().need(s == Side::Left ? Canon::LeftArm : Canon::RightArm);
   const Canon arm_c = s == Side::Left ? Canon::LeftArm : Canon::RightArm;
+  const int arm = a.rig().need(arm_c);
+  float before = 0;
   for (int it = 0; it < 8; ++it) {
-    const float depth = a.hand_depth(p, s);
-    if (depth <= 0.0002f * s_) return;
+    // The deepest hand vertex's signed distance is Author::hand_depth's depth (same query).
     Author::Deepest d;
-    if (!a.deepest(p, s, a.hand(s).others, d)) return;
+    const float depth = a.deepest(p, s, a.hand(s).others, d) ? std::max(0.0f, -d.distance) : 0;
+    if (it == 0) before = depth;
+    if (depth <= std::max(0.0002f * s_, it == 0 ? start_above : 0.0f)) break;
     const Vec3 n = a.normal(p, d.other_vertex);
     const Vec3 hv = a.vertex(p, d.hand_vertex);
     const std::vector<Mat4> w = a.world(p);
     const Vec3 shoulder = w[arm].block<3, 1>(0, 3);
     const Vec3 from = hv - shoulder, to = hv + n * (depth + 0.0005f * s_) - shoulder;
-    if (from.norm() < 1e-6f || to.norm() < 1e-6f) return;
+    if (from.norm() < 1e-6f || to.norm() < 1e-6f) break;
     const Quat turn = Quat::FromTwoVectors(from, to);
     a.rig().set_deltas(p, {{arm_c, (turn * a.rig().delta(p, arm, w)).normalized()}});
   }
+  return before;
 }
 
 // Timeline::move, unless a hand would sink more than the contact tolerance (4 mm, scaled) into
@@ -136,11 +140,11 @@ void move_clear(const Author& a, Timeline& tl, const Pose& to, float seconds) {
     return keys;
   };
   std::vector<Pose> keys = keys_of(frames);
-  float worst = 0;
-  for (int k = 0; k + 1 < frames; ++k)
+  bool deep = false; // a key deeper than the tolerance (the first one found is enough)
+  for (int k = 0; k + 1 < frames && !deep; ++k)
     for (Side s : {Side::Left, Side::Right})
-      worst = std::max(worst, a.hand_depth(keys[k], s));
-  if (worst <= tolerance) {
+      if (!deep) deep = a.hand_depth(keys[k], s) > tolerance;
+  if (!deep) {
     tl.move(to, seconds);
     return;
   }
@@ -148,22 +152,21 @@ void move_clear(const Author& a, Timeline& tl, const Pose& to, float seconds) {
   keys = keys_of(3 * frames);
   float plain = 0; // the plain move's depth at those keys
   for (size_t k = 0; k + 1 < keys.size(); ++k)
-    for (Side s : {Side::Left, Side::Right}) {
-      plain = std::max(plain, a.hand_depth(keys[k], s));
-      lift_hand(a, keys[k], s);
-    }
+    for (Side s : {Side::Left, Side::Right})
+      plain = std::max(plain, lift_hand(a, keys[k], s));
   // Kept only when the lifted path (its keys and the poses halfway between them) is at most half
   // as deep: a hand vertex that passes through a thin part (a fist's fingers, a beard) reads as
   // deep on the part's far side for one key, and lifting it there would only jerk the hand.
+  const float limit = std::max(tolerance, 0.5f * plain); // kept when within either
   float lifted = 0;
   Pose previous = from;
-  for (const Pose& k : keys) {
-    const Pose half = interpolate(previous, k, 0.5f);
+  for (size_t k = 0; k < keys.size() && lifted <= limit; ++k) { // stops once past the limit
+    const Pose half = interpolate(previous, keys[k], 0.5f);
     for (Side s : {Side::Left, Side::Right})
-      lifted = std::max({lifted, a.hand_depth(half, s), a.hand_depth(k, s)});
-    previous = k;
+      lifted = std::max({lifted, a.hand_depth(half, s), a.hand_depth(keys[k], s)});
+    previous = keys[k];
   }
-  if (lifted > std::max(tolerance, 0.5f * plain)) { // i.e. kept when <= either
+  if (lifted > limit) {
     tl.move(to, seconds);
     return;
   }

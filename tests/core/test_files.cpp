@@ -6,12 +6,32 @@
 
 #include <csignal>
 #include <filesystem>
+#include <functional>
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 using namespace tactile;
 namespace fs = std::filesystem;
+
+namespace {
+
+// Runs `child` in a forked process that it ends with a signal, and checks that the signal
+// ended it (through the test framework's own handler, which ours hands on to). Catch2 sets its
+// own handlers for each test case; the file guards put ours in front.
+void run_until_signal(const std::function<void()>& child) {
+  const pid_t pid = ::fork();
+  REQUIRE(pid >= 0);
+  if (pid == 0) {
+    child();
+    ::_exit(0); // not reached
+  }
+  int status = 0;
+  REQUIRE(::waitpid(pid, &status, 0) == pid);
+  CHECK_FALSE((WIFEXITED(status) && WEXITSTATUS(status) == 0));
+}
+
+} // namespace
 
 TEST_CASE("a device is written in place: /dev/null takes it, /dev/full fails, both stay devices",
           "[core]") {
@@ -79,19 +99,11 @@ TEST_CASE("a temporary output is removed when SIGTERM ends the process", "[core]
   for (int sig : {SIGTERM, SIGHUP}) {
     write_file_atomic(kept, std::string("k"));
     write_file_atomic(dropped, std::string("d"));
-    const pid_t pid = ::fork();
-    REQUIRE(pid >= 0);
-    if (pid == 0) {
-      // (Catch2 sets its own handlers for each test case; the guard puts ours in front.)
+    run_until_signal([&] {
       { ScopedTempFile released(kept); } // renamed or deleted by its owner: not tracked any more
       ScopedTempFile guard(dropped);
       ::kill(::getpid(), sig);
-      ::_exit(0); // not reached
-    }
-    int status = 0;
-    REQUIRE(::waitpid(pid, &status, 0) == pid);
-    // Ended by the signal (through the test framework's own handler, which ours hands on to).
-    CHECK_FALSE((WIFEXITED(status) && WEXITSTATUS(status) == 0));
+    });
     CHECK_FALSE(fs::exists(dropped));
     CHECK(fs::exists(kept));
   }
@@ -101,9 +113,7 @@ TEST_CASE("a folder of frames being written is removed when SIGTERM ends the pro
   test::TempDir dir;
   const fs::path out = dir.path / "frames", tmp = out / ".partial-1";
   const fs::path other = dir.path / "kept", other_tmp = other / ".partial-2";
-  const pid_t pid = ::fork();
-  REQUIRE(pid >= 0);
-  if (pid == 0) {
+  run_until_signal([&] {
     fs::create_directories(tmp);
     fs::create_directories(other_tmp);
     { // released by its owner (frames moved into place): not removed any more
@@ -114,11 +124,7 @@ TEST_CASE("a folder of frames being written is removed when SIGTERM ends the pro
       write_file_atomic((tmp / ("frame_0000" + std::to_string(i) + ".png")).string(), "png");
     guard.set_count(2); // frame 2 still being written
     ::kill(::getpid(), SIGTERM);
-    ::_exit(0); // not reached
-  }
-  int status = 0;
-  REQUIRE(::waitpid(pid, &status, 0) == pid);
-  CHECK_FALSE((WIFEXITED(status) && WEXITSTATUS(status) == 0));
+  });
   CHECK_FALSE(fs::exists(tmp));
   CHECK_FALSE(fs::exists(out)); // the output folder the writer created, empty again
   CHECK(fs::exists(other_tmp));
@@ -129,17 +135,11 @@ TEST_CASE("a signal during write_both's second write leaves the earlier outputs"
   const std::string a = dir.file("motion.glb"), fresh = dir.file("new.glb");
   write_file_atomic(a, std::string("old glb"));
   for (const std::string& first : {a, fresh}) {
-    const pid_t pid = ::fork();
-    REQUIRE(pid >= 0);
-    if (pid == 0) {
+    run_until_signal([&] {
       write_both(
           first, [&] { write_file_atomic(first, std::string("new glb")); },
           [&] { ::kill(::getpid(), SIGTERM); }); // ended while writing the report
-      ::_exit(0);                                // not reached
-    }
-    int status = 0;
-    REQUIRE(::waitpid(pid, &status, 0) == pid);
-    CHECK_FALSE((WIFEXITED(status) && WEXITSTATUS(status) == 0));
+    });
   }
   CHECK(read_file_text(a) == "old glb"); // put back
   CHECK_FALSE(fs::exists(fresh));        // no earlier file: the new one removed
