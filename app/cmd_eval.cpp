@@ -17,6 +17,7 @@ namespace {
 
 struct Case {
   std::string name, source, motion, clip, target, reference;
+  std::string map, target_map; ///< humanoid map overrides (Character::map_override)
 };
 
 std::vector<Case> read_cases(const std::string& path) {
@@ -34,8 +35,8 @@ std::vector<Case> read_cases(const std::string& path) {
     return (dir / p).lexically_normal().string();
   };
   std::vector<Case> cases;
-  static const std::set<std::string> known = {"name", "source", "motion",
-                                              "clip", "target", "reference"};
+  static const std::set<std::string> known = {"name",   "source",    "motion", "clip",
+                                              "target", "reference", "map",    "target_map"};
   for (size_t i = 0; i < j.size(); ++i) {
     const auto& c = j[i];
     const std::string which = "case " + std::to_string(i);
@@ -43,16 +44,17 @@ std::vector<Case> read_cases(const std::string& path) {
     // A misspelt key ("refrence") would quietly measure against copy instead: refused.
     for (auto it = c.begin(); it != c.end(); ++it) {
       if (!known.count(it.key()))
-        throw Error(path, which + " has an unknown key \"" + it.key() +
-                              "\" (keys: name, source, motion, clip, target, reference)");
+        throw Error(
+            path, which + " has an unknown key \"" + it.key() +
+                      "\" (keys: name, source, motion, clip, target, reference, map, target_map)");
       if (!it.value().is_string() && !(it.key() == "clip" && it.value().is_number_integer()))
         throw Error(path, which + ": \"" + it.key() + "\" must be a string");
     }
     auto str = [&](const char* k) {
       return c.contains(k) && c[k].is_string() ? c[k].get<std::string>() : std::string();
     };
-    Case k{str("name"), rel(str("source")), rel(str("motion")),
-           str("clip"), rel(str("target")), rel(str("reference"))};
+    Case k{str("name"),        rel(str("source")),    rel(str("motion")), str("clip"),
+           rel(str("target")), rel(str("reference")), rel(str("map")),    rel(str("target_map"))};
     if (c.contains("clip") && c["clip"].is_number_integer())
       k.clip = std::to_string(c["clip"].get<int>());
     if (k.name.empty()) k.name = "case " + std::to_string(i);
@@ -111,7 +113,8 @@ int run(int argc, char** argv) {
       "Table 1 (methods x metrics, mean over cases) plus per-case rows. CASES.json is a\n"
       "list of {\"name\", \"source\", \"motion\" or \"clip\", \"target\"}, paths relative to it,\n"
       "with an optional \"reference\": the ground truth (the motion authored on the target)\n"
-      "that position_error is measured against (without one: against copy). The method\n"
+      "that position_error is measured against (without one: against copy), and optional\n"
+      "\"map\" / \"target_map\": humanoid map overrides (as --map, --target-map). The method\n"
       "name `reference` scores that ground truth itself (no row values for cases without\n"
       "one): what the motion authored on the target gets on the same metrics.");
   p.option("--cases", "FILE", "the cases (JSON list)", &cases_path)
@@ -151,6 +154,8 @@ int run(int argc, char** argv) {
   for (size_t c = 0; c < cases.size(); ++c) {
     const Case& k = cases[c];
     LoadedInputs in = load_inputs(k.source, k.motion, k.clip, k.target, sf.bvh_scale_checked());
+    in.source.character.map_override = k.map;
+    in.target.character.map_override = k.target_map;
     Motion gt;
     RunOptions options;
     if (!k.reference.empty()) {

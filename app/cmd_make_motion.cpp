@@ -21,7 +21,7 @@ std::string motion_list() {
 }
 
 int run(int argc, char** argv) {
-  std::string character, motion, out, annotation, facing = "own";
+  std::string character, map, motion, out, annotation, facing = "own";
   bool quiet = false, no_annotation = false;
   ArgParser p("make-motion",
               "--character C.glb --motion NAME --out OUT.glb|OUT.bvh [--annotation OUT.json] "
@@ -45,6 +45,10 @@ int run(int argc, char** argv) {
                   "flags) goes to --annotation, by default next to OUT as\n"
                   "<OUT without extension>.contacts.json. Files are written atomically.");
   p.option("--character", "C.glb", "the character (.glb/.gltf, skinned)", &character)
+      .option("--map", "MAP.json",
+              "humanoid map override for the character {\"Hips\": \"pelvis\", ...} (see info "
+              "--map)",
+              &map)
       .option("--motion", "NAME", "motion name (see above)", &motion)
       .option("--out", "OUT", "output file (.glb or .bvh)", &out)
       .option("--annotation", "OUT.json", "contact annotation file (default: see above)",
@@ -74,7 +78,8 @@ int run(int argc, char** argv) {
   check_writable(out);
   if (!annotation.empty()) check_writable(annotation);
 
-  const Asset a = load_asset(character);
+  Asset a = load_asset(character);
+  a.character.map_override = map;
   if (!a.character.has_mesh())
     throw Error(character, "no mesh: make-motion places contacts on the character's surface, "
                            "so it needs a skinned character (.glb/.gltf)");

@@ -101,6 +101,8 @@ int run(int argc, char** argv) {
           &samples)
       .flag("--quiet", "no progress bar", &quiet);
   sf.declare(p, false);
+  MapFlags maps;
+  maps.declare(p, true);
   if (!p.parse(argc, argv)) return 0;
 
   render::RenderSettings rs;
@@ -144,14 +146,18 @@ int run(int argc, char** argv) {
   render::check_output(rs.output, width, height);
 
   if (source.empty() || targets.empty()) default_inputs(source, clip, targets);
+  maps.target(0, targets.size()); // a wrong count is refused before loading
   LoadedInputs in = load_inputs(source, motion, clip, targets.front(), sf.bvh_scale_checked());
+  in.source.character.map_override = maps.source;
+  in.target.character.map_override = maps.target(0, targets.size());
   std::vector<app::RenderTarget> tg;
   tg.push_back(
       {std::make_shared<Character>(std::move(in.target.character)), stem_of(targets.front())});
-  for (size_t i = 1; i < targets.size(); ++i)
-    tg.push_back({std::make_shared<Character>(
-                      load_asset_noting(targets[i], in.warnings, sf.bvh_scale_checked()).character),
-                  stem_of(targets[i])});
+  for (size_t i = 1; i < targets.size(); ++i) {
+    Character c = load_asset_noting(targets[i], in.warnings, sf.bvh_scale_checked()).character;
+    c.map_override = maps.target(i, targets.size());
+    tg.push_back({std::make_shared<Character>(std::move(c)), stem_of(targets[i])});
+  }
   print_warnings(in.warnings);
   auto src = std::make_shared<Character>(std::move(in.source.character));
   auto mot = std::make_shared<Motion>(std::move(in.motion));

@@ -6,6 +6,7 @@
 #include "engine/io/io.h"
 #include "retarget/pipeline/retargeter.h"
 
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 
@@ -48,6 +49,7 @@ nlohmann::json report_json(const LoadedInputs& in, const std::string& source,
 }
 
 int run(int argc, char** argv) {
+  const auto started = std::chrono::steady_clock::now();
   std::string source, motion, clip, target, out, report, reference;
   bool quiet = false;
   SettingsFlags sf;
@@ -70,6 +72,8 @@ int run(int argc, char** argv) {
               &reference)
       .flag("--quiet", "no progress bar", &quiet);
   sf.declare(p, true);
+  MapFlags maps;
+  maps.declare(p, false);
   if (!p.parse(argc, argv)) return 0;
   if (out.empty()) throw UsageError("--out is required");
   RetargetSettings settings = sf.apply();
@@ -79,6 +83,8 @@ int run(int argc, char** argv) {
   if (!report.empty()) check_writable(report);
 
   LoadedInputs in = load_inputs(source, motion, clip, target, sf.bvh_scale_checked());
+  in.source.character.map_override = maps.source;
+  in.target.character.map_override = maps.target(0, 1);
   print_warnings(in.warnings);
   Motion gt;
   RunOptions options;
@@ -100,8 +106,11 @@ int run(int argc, char** argv) {
         if (!report.empty())
           write_file_atomic(report, report_json(in, source, target, r, rt).dump(2) + "\n");
       });
-  std::printf("%s: %d frames, %s, %.1f frames/s\n", out.c_str(), r.motion.frames,
-              method_name(settings.method), r.frames_per_second);
+  // The method's own time (frames/s), then the command's (loading, contacts, metrics, writing).
+  const double total =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  std::printf("%s: %d frames, %s, %.1f frames/s (%.3g s; %.1f s in all)\n", out.c_str(),
+              r.motion.frames, method_name(settings.method), r.frames_per_second, r.seconds, total);
   if (r.has_metrics) {
     // contact_error is undefined (NaN, null in the report) when no frame has a contact.
     char contact[32] = "n/a (no contact frames)";

@@ -78,7 +78,11 @@ viewer::LoadedInputs load_for_viewer(viewer::OpenRequest r) {
   if (r.source.empty()) bundled_defaults(r);
   if (r.targets.empty())
     throw Error("no target to retarget onto: add one (--target, or drop a file)");
+  MapFlags maps{r.source_map, r.target_maps};
+  maps.target(0, r.targets.size()); // a wrong count is refused before loading
   LoadedInputs in = load_inputs(r.source, r.motion, r.clip, r.targets.front(), r.bvh_scale);
+  in.source.character.map_override = maps.source;
+  in.target.character.map_override = maps.target(0, r.targets.size());
   viewer::LoadedInputs out;
   out.resolved = r;
   out.warnings = in.warnings; // source, motion and first target
@@ -89,6 +93,7 @@ viewer::LoadedInputs load_for_viewer(viewer::OpenRequest r) {
   out.target_labels.push_back(stem_of(r.targets.front()));
   for (size_t i = 1; i < r.targets.size(); ++i) {
     Asset a = load_asset_noting(r.targets[i], out.warnings, r.bvh_scale);
+    a.character.map_override = maps.target(i, r.targets.size());
     out.targets.push_back(std::make_shared<Character>(std::move(a.character)));
     out.target_labels.push_back(stem_of(r.targets[i]));
   }
@@ -199,8 +204,12 @@ int run(int argc, char** argv) {
             "method and weights file stay; the Defaults button does the same)",
             &defaults);
   sf.declare(p, true);
+  MapFlags maps;
+  maps.declare(p, true);
   if (!p.parse(argc, argv)) return 0;
   o.open.bvh_scale = sf.bvh_scale_checked();
+  o.open.source_map = maps.source;
+  o.open.target_maps = maps.targets;
   if (o.frames < 0) throw UsageError("--frames must be positive");
   if (!o.screenshot.empty() && o.frames == 0) o.frames = 2; // ImGui needs two frames to lay out
   if (o.width < 0 || o.height < 0) throw UsageError("--width and --height must be positive");

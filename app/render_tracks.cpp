@@ -68,7 +68,7 @@ BuiltTracks build_tracks(std::shared_ptr<const Character> source,
   src.label = source_label;
   src.color_index = 0;
   out.tracks.push_back(src); // overlays filled from the first Retargeter (they are the same)
-  out.front_yaw = facing_yaw(source->skeleton, map_humanoid_partial(source->skeleton));
+  out.front_yaw = facing_yaw(source->skeleton, map_character_partial(*source));
   bool source_overlays = false;
   // Contact ids: one per (hand, other part) kind, in order of first appearance.
   viewer::ContactKinds kinds;

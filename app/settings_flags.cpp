@@ -1,6 +1,7 @@
 #include "app/settings_flags.h"
 
 #include "engine/core/error.h"
+#include "retarget/contacts/bind_motion.h"
 
 #include <cmath>
 
@@ -61,6 +62,28 @@ void declare_bvh_scale(ArgParser& p, double* scale) {
   p.option("--bvh-scale", "M",
            "BVH inputs: metres per file unit (default: automatic, from the figure's height)",
            scale);
+}
+
+void MapFlags::declare(ArgParser& p, bool several_targets) {
+  p.option("--map", "MAP.json",
+           "humanoid map override for the source {\"Hips\": \"pelvis\", ...} (see info --map)",
+           &source);
+  if (several_targets)
+    p.multi("--target-map", "MAP.json",
+            "humanoid map override for the targets: once for all, or once per --target", &targets);
+  else
+    p.multi("--target-map", "MAP.json", "humanoid map override for the target", &targets);
+}
+
+std::string MapFlags::target(size_t i, size_t n) const {
+  if (targets.empty()) return {};
+  if (targets.size() == 1) return targets.front();
+  if (targets.size() != n)
+    throw UsageError("--target-map is given " + std::to_string(targets.size()) + " times for " +
+                     std::to_string(n) +
+                     " targets: give it once (for every target) or once per "
+                     "target");
+  return targets[i];
 }
 
 float checked_bvh_scale(double scale) {
@@ -207,29 +230,7 @@ nlohmann::json settings_to_json(const RetargetSettings& s) {
 
 Motion motion_for_skeleton(const Skeleton& s, const Skeleton& from, const Motion& m,
                            const std::string& file) {
-  Motion out;
-  out.name = m.name;
-  out.fps = m.fps;
-  out.frames = m.frames;
-  out.joints = s.size();
-  out.rotations.resize(size_t(m.frames) * s.size());
-  out.translations.resize(size_t(m.frames) * s.size());
-  if (!m.scales.empty()) out.scales.resize(size_t(m.frames) * s.size());
-  std::vector<int> src(s.size());
-  std::string missing;
-  for (int j = 0; j < s.size(); ++j) {
-    src[j] = from.find(s.names[j]);
-    if (src[j] < 0) missing += (missing.empty() ? "" : ", ") + s.names[j];
-  }
-  if (!missing.empty())
-    throw Error(file, "motion is not on the source's skeleton (missing joints: " + missing + ")");
-  for (int f = 0; f < m.frames; ++f)
-    for (int j = 0; j < s.size(); ++j) {
-      out.rotation(f, j) = m.rotation(f, src[j]);
-      out.translation(f, j) = m.translation(f, src[j]);
-      if (!m.scales.empty()) out.scales[size_t(f) * s.size() + j] = m.scale(f, src[j]);
-    }
-  return out;
+  return bind_motion(s, from, m, file, MissingJoints::Refuse);
 }
 
 Asset load_asset_noting(const std::string& file, std::vector<std::string>& warnings,

@@ -35,6 +35,18 @@ struct SettingsFlags {
   float bvh_scale_checked() const;
 };
 
+/// --map and --target-map: humanoid map overrides (JSON, map_humanoid in
+/// engine/humanoid/humanoid.h) for the source and the targets (Character::map_override).
+struct MapFlags {
+  std::string source;               ///< --map
+  std::vector<std::string> targets; ///< --target-map: once for every target, or once per target
+  /// several_targets: --target-map may be repeated (render, view).
+  void declare(ArgParser& p, bool several_targets);
+  /// The override of target i of n; UsageError when --target-map was given neither once nor n
+  /// times.
+  std::string target(size_t i, size_t n) const;
+};
+
 /// Declares --bvh-scale M on a command without SettingsFlags (contacts, metrics).
 void declare_bvh_scale(ArgParser& p, double* scale);
 /// `scale` as LoadOptions::bvh_scale; UsageError unless finite and >= 0.
@@ -73,8 +85,9 @@ LoadedInputs load_inputs(const std::string& source, const std::string& motion,
                          const std::string& clip, const std::string& target,
                          float bvh_scale = 0.0f);
 
-/// Moves a motion of another file onto `s` by joint names; throws tactile::Error naming the
-/// file when a joint of s is missing from it.
+/// Moves a motion of another file onto `s` by joint names (bind_motion.h: the rests may differ,
+/// as a BVH written from a glTF rig); throws tactile::Error naming the file when a joint of s is
+/// missing from it.
 Motion motion_for_skeleton(const Skeleton& s, const Skeleton& from, const Motion& m,
                            const std::string& file);
 

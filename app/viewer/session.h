@@ -31,7 +31,9 @@ namespace tactile::viewer {
 struct OpenRequest {
   std::string source, motion, clip;
   std::vector<std::string> targets;
-  float bvh_scale = 0.0f; ///< LoadOptions::bvh_scale of the files (view --bvh-scale)
+  float bvh_scale = 0.0f;   ///< LoadOptions::bvh_scale of the files (view --bvh-scale)
+  std::string source_map{}; ///< view --map (Character::map_override of the source)
+  std::vector<std::string> target_maps{}; ///< view --target-map: once for all, or once per target
 };
 
 /// Loaded inputs (the LoadFn's result): the source with the motion on its skeleton, targets.

@@ -131,7 +131,26 @@ OpenRequest drop_request(const OpenRequest& current, const std::vector<std::stri
     r.targets = files;
     break;
   }
+  carry_maps(current, r);
   return r;
+}
+
+void carry_maps(const OpenRequest& from, OpenRequest& to) {
+  to.source_map = to.source == from.source ? from.source_map : std::string();
+  std::vector<std::string> maps;
+  bool any = false;
+  for (const std::string& t : to.targets) {
+    std::string m;
+    const auto it = std::find(from.targets.begin(), from.targets.end(), t);
+    const size_t i = size_t(it - from.targets.begin());
+    if (it != from.targets.end() && !from.target_maps.empty())
+      m = from.target_maps.size() == 1  ? from.target_maps.front()
+          : i < from.target_maps.size() ? from.target_maps[i]
+                                        : std::string();
+    any |= !m.empty();
+    maps.push_back(std::move(m));
+  }
+  to.target_maps = any ? std::move(maps) : std::vector<std::string>{};
 }
 
 void ViewerState::drop(std::vector<std::string> paths) {
@@ -166,6 +185,7 @@ void ViewerState::open_from_fields() {
   r.motion = motion_path;
   r.clip = clip;
   r.targets = split_commas(targets_text);
+  if (scene) carry_maps(scene->request, r);
   open(r);
 }
 
@@ -268,7 +288,7 @@ void apply_scene(ViewerState& s, SceneState st) {
   co.overlays = s.prefs.overlays;
   co.frame_counter = false;
   co.follow = s.prefs.follow;
-  co.front_yaw = facing_yaw(st.source->skeleton, map_humanoid_partial(st.source->skeleton));
+  co.front_yaw = facing_yaw(st.source->skeleton, map_character_partial(*st.source));
   // The Front/Side/Back presets face the source; a new scene opens on its front.
   if (!s.camera_framed) s.camera.yaw += co.front_yaw - s.camera.front_yaw;
   s.camera.front_yaw = co.front_yaw;

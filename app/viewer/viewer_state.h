@@ -21,9 +21,15 @@ namespace tactile::viewer {
 /// targets replacing the shown ones.
 enum class DropRole { Source, Motion, AddTargets, ReplaceTargets };
 
-/// The request that opens `files` in `role` with the rest of `current` kept. Pure.
+/// The request that opens `files` in `role` with the rest of `current` kept (maps as
+/// carry_maps). Pure.
 OpenRequest drop_request(const OpenRequest& current, const std::vector<std::string>& files,
                          DropRole role);
+
+/// `to`'s humanoid map overrides (view --map, --target-map) from `from`: the source's when the
+/// source is the same file, each target's by its path (none for a file `from` did not have).
+/// Pure.
+void carry_maps(const OpenRequest& from, OpenRequest& to);
 
 struct ViewerState {
   ViewerOptions options;

@@ -121,6 +121,9 @@ struct Character {
   Skeleton skeleton;
   Mesh mesh;
   Skin skin;
+  /// A humanoid map override for this character (a JSON file, map_humanoid in
+  /// engine/humanoid/humanoid.h), given by the user (--map, --target-map); empty: automatic.
+  std::string map_override;
 
   bool has_mesh() const { return !mesh.positions.empty(); }
   /// Throws tactile::Error naming source_path when the mesh cannot carry contacts or be

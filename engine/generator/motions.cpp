@@ -181,7 +181,7 @@ void clap(const Author& a, Timeline& tl, int claps) {
   // Meeting point in front of the chest.
   const Vec3 chest = joint_pos(a, idle, Canon::Spine2) + Vec3(0, 0.08f * s, 0);
   int front = a.surface_vertex(idle, chest, Vec3::UnitZ(), {Canon::Spine2, Canon::Spine1});
-  Vec3 meet(0, chest.y(), a.vertex(idle, front).z() + 0.27f * s);
+  Vec3 meet(chest.x(), chest.y(), a.vertex(idle, front).z() + 0.27f * s);
   const Vec3 fingers(0, 0.45f, 1.0f);
   const Vec3 pole_l(1, -1, -0.3f), pole_r(-1, -1, -0.3f);
   // Arms too short for that (a broad chest, a chibi): the hands meet nearer the chest, down
@@ -257,7 +257,7 @@ void hands_on_hips(const Author& a, Timeline& tl) {
     for (int k = 0; k < 2; ++k) {
       const Side side = k == 0 ? Side::Left : Side::Right;
       const float sx = k == 0 ? 1.0f : -1.0f;
-      tv[k] = a.surface_vertex(idle, Vec3(0, y, hips.z()), Vec3(sx, 0, 0.15f),
+      tv[k] = a.surface_vertex(idle, Vec3(hips.x(), y, hips.z()), Vec3(sx, 0, 0.15f),
                                {Canon::Hips, Canon::Spine});
       all = join(all, a.touch(contact, side, tv[k], fingers, Vec3(sx, 0, -0.5f), others));
     }

@@ -70,14 +70,14 @@ Rig::Rig(const Character& character) : c_(&character) {
   s.validate();
   if (!character.has_mesh() || character.skin.weights.size() != character.mesh.positions.size())
     throw Error(character.source_path, "motion authoring needs a skinned mesh");
-  bool exact = s.size() >= kCanonCount;
+  bool exact = s.size() >= kCanonCount && character.map_override.empty();
   for (int j = 0; j < kCanonCount && exact; ++j)
     exact = s.find(kCanonName[j]) >= 0;
   if (exact) {
     for (int j = 0; j < kCanonCount; ++j)
       map_.joint[j] = s.find(kCanonName[j]);
   } else {
-    map_ = map_humanoid(s);
+    map_ = map_character(character);
   }
   // Authoring needs the T-pose facing +Z: align an A-pose or a turned character (the legs and
   // clavicles as they are; bones within 3 degrees untouched, so a T-pose stays bit for bit).

@@ -89,6 +89,12 @@ HumanoidMap map_humanoid_of(const Skeleton& s, const std::string& file,
 /// missing_required(); the notes say what failed).
 HumanoidMap map_humanoid_partial(const Skeleton& s);
 
+/// map_humanoid_of the character's skeleton with its own override (Character::map_override).
+HumanoidMap map_character(const Character& c);
+/// map_humanoid_partial with the character's override applied when it has one (which may throw
+/// for a bad override file).
+HumanoidMap map_character_partial(const Character& c);
+
 /// Applies a JSON override file (format as for map_humanoid) to m, noting each change in
 /// m.notes. Throws tactile::Error naming the file on any problem; m is unchanged then.
 void apply_humanoid_override(HumanoidMap& m, const Skeleton& s, const std::string& json_path);

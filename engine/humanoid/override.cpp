@@ -98,7 +98,8 @@ HumanoidMap map_humanoid(const Skeleton& s, const std::string& override_json) {
     if (!override_json.empty())
       msg += "; after the override " + override_json;
     else
-      msg += "; a JSON override (canonical name -> joint name) can name them";
+      msg += "; a JSON override (canonical name -> joint name; --map for a source or a "
+             "make-motion character, --target-map for a target) can name them";
     throw Error(msg);
   }
   return m;
@@ -112,6 +113,16 @@ HumanoidMap map_humanoid_of(const Skeleton& s, const std::string& file,
     if (!e.file().empty() || file.empty()) throw;
     throw Error(file, e.what());
   }
+}
+
+HumanoidMap map_character(const Character& c) {
+  return map_humanoid_of(c.skeleton, c.source_path, c.map_override);
+}
+
+HumanoidMap map_character_partial(const Character& c) {
+  HumanoidMap m = map_humanoid_partial(c.skeleton);
+  if (!c.map_override.empty()) apply_humanoid_override(m, c.skeleton, c.map_override);
+  return m;
 }
 
 } // namespace tactile

@@ -53,9 +53,21 @@ public:
   void set_absolute(int j, bool a) { absolute_[j] = a; }
   bool absolute(int j) const { return absolute_[j]; }
 
-  /// Local translation of joint j at frame fr under the joint's convention.
-  Vec3d translation(int fr, int j) const { return translation(fr, j, absolute_[j]); }
-  Vec3d translation(int fr, int j, bool absolute) const {
+  /// The turn that stands the figure upright (set_up), applied to every rotation, translation
+  /// and offset the rig hands out: R -> U R U^-1, t -> U t.
+  void set_up(const Quatd& u) {
+    const Quatd change = u * up_.conjugate();
+    for (Quatd& q : rot_)
+      q = (change * q * change.conjugate()).normalized();
+    up_ = u;
+  }
+  const Quatd& up() const { return up_; }
+  Vec3d offset(int j) const { return up_ * f_.joints[j].offset; }
+
+  /// Local translation of joint j at frame fr under the joint's convention (upright).
+  Vec3d translation(int fr, int j) const { return up_ * raw_translation(fr, j, absolute_[j]); }
+  /// The same in the file's axes under a given convention.
+  Vec3d raw_translation(int fr, int j, bool absolute) const {
     const bvh::Joint& jt = f_.joints[j];
     Vec3d t = jt.offset;
     if (!has_position_[j]) return t;
@@ -96,6 +108,7 @@ private:
   std::vector<Quatd> rot_;
   std::vector<bool> has_position_;
   std::vector<bool> absolute_;
+  Quatd up_ = Quatd::Identity();
 };
 
 /// The floor level a convention implies: per frame the lowest y of any non-root joint (an extra
@@ -116,20 +129,25 @@ double lowest_y(const bvh::File& f, const Rig& rig) {
   return low_quantile(low, 0.05);
 }
 
-/// Picks the position-channel convention of every joint (see bvh_import.h). Returns the warning
-/// that says what was assumed for the roots.
-std::string decide_conventions(const bvh::File& f, Rig& rig, double unit_guess) {
-  // Non-root joints: absolute when the channel values stay nearer to the OFFSET than to zero.
+/// Non-root joints' position-channel convention (bvh_import.h): absolute when the channel values
+/// stay nearer to the OFFSET than to zero. Decided before the units and the up axis, which
+/// measure the figure (an OFFSET counted twice makes it taller).
+void decide_joint_conventions(const bvh::File& f, Rig& rig) {
   for (int j = 0; j < rig.size(); ++j) {
     if (f.joints[j].parent < 0 || !rig.has_position(j)) continue;
     double to_offset = 0, to_zero = 0;
     for (int fr = 0; fr < f.frames; ++fr) {
-      Vec3d a = rig.translation(fr, j, true);
+      Vec3d a = rig.raw_translation(fr, j, true);
       to_offset += (a - f.joints[j].offset).norm();
       to_zero += a.norm();
     }
     rig.set_absolute(j, to_offset <= to_zero);
   }
+}
+
+/// Picks the roots' position-channel convention (see bvh_import.h). Returns the warning that
+/// says what was assumed.
+std::string decide_root_conventions(const bvh::File& f, Rig& rig, double unit_guess) {
   bool ambiguous = false;
   for (int j = 0; j < rig.size(); ++j)
     if (f.joints[j].parent < 0 && rig.has_position(j) && f.joints[j].offset.norm() > 0)
@@ -176,7 +194,7 @@ double rest_lift(const bvh::File& f, const Rig& rig, double clip_height, double 
   double lo = std::numeric_limits<double>::max(), hi = -lo;
   for (size_t j = 0; j < f.joints.size(); ++j) {
     const bvh::Joint& jt = f.joints[j];
-    y[j] = (jt.parent >= 0 ? y[size_t(jt.parent)] : 0.0) + jt.offset.y();
+    y[j] = (jt.parent >= 0 ? y[size_t(jt.parent)] : 0.0) + rig.offset(int(j)).y();
     hi = std::max(hi, y[j]);
     if (jt.parent >= 0 || f.joints.size() == 1) lo = std::min(lo, y[j]);
   }
@@ -197,6 +215,9 @@ struct Extent {
   double height = 0;   ///< largest vertical joint extent over the sampled frames
   double z_extent = 0; ///< Z extent on that frame
   int frame = 0;
+  double longest = 0;    ///< largest joint extent along any axis over the sampled frames
+  int longest_axis = 1;  ///< its axis (0 X, 1 Y, 2 Z)
+  int longest_frame = 0; ///< and frame
 };
 
 Extent tallest_frame(const bvh::File& f, const Rig& rig) {
@@ -216,8 +237,69 @@ Extent tallest_frame(const bvh::File& f, const Rig& rig) {
       e.z_extent = hi.z() - lo.z();
       e.frame = fr;
     }
+    for (int a = 0; a < 3; ++a)
+      if (hi[a] - lo[a] > e.longest) {
+        e.longest = hi[a] - lo[a];
+        e.longest_axis = a;
+        e.longest_frame = fr;
+      }
   }
   return e;
+}
+
+/// Median over up to 64 frames spread over the clip of each frame's joint extent along Y and Z.
+std::pair<double, double> median_extents(const bvh::File& f, const Rig& rig) {
+  std::vector<double> ys, zs;
+  std::vector<Vec3d> p;
+  const int samples = std::min(f.frames, 64);
+  for (int s = 0; s < samples; ++s) {
+    const int fr = samples > 1 ? int(std::lround(double(s) * (f.frames - 1) / (samples - 1))) : 0;
+    rig.positions(fr, p);
+    Vec3d lo = p[0], hi = p[0];
+    for (const auto& q : p) {
+      lo = lo.cwiseMin(q);
+      hi = hi.cwiseMax(q);
+    }
+    ys.push_back(hi.y() - lo.y());
+    zs.push_back(hi.z() - lo.z());
+  }
+  auto median = [](std::vector<double>& v) {
+    std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+    return v[v.size() / 2];
+  };
+  return {median(ys), median(zs)};
+}
+
+/// A Z-up file (bvh_import.h, "Up axis"): when the rest pose and the motion's frames both stand
+/// along Z, turns the rig so that the figure stands along +Y. Returns the warning, or "".
+std::string stand_upright(const bvh::File& f, Rig& rig) {
+  // The rest pose: no rotations, the OFFSETs.
+  std::vector<Vec3d> rest(f.joints.size());
+  for (size_t j = 0; j < f.joints.size(); ++j) {
+    const int par = f.joints[j].parent;
+    rest[j] = (par >= 0 ? rest[size_t(par)] : Vec3d::Zero()) + f.joints[j].offset;
+  }
+  Vec3d lo = rest[0], hi = rest[0];
+  for (const auto& q : rest) {
+    lo = lo.cwiseMin(q);
+    hi = hi.cwiseMax(q);
+  }
+  const double rest_y = hi.y() - lo.y(), rest_z = hi.z() - lo.z();
+  const auto [motion_y, motion_z] = median_extents(f, rig);
+  constexpr double kRatio = 1.5;
+  if (!(rest_z > kRatio * rest_y && motion_z > kRatio * motion_y)) return {};
+  // +Z or -Z up: most joints (spine, head, arms, fingers) are above the root, the legs below.
+  std::vector<double> above;
+  for (size_t j = 0; j < rest.size(); ++j)
+    if (f.joints[j].parent >= 0) above.push_back(rest[j].z() - rest[0].z());
+  std::nth_element(above.begin(), above.begin() + above.size() / 2, above.end());
+  const bool plus_z = above.empty() || above[above.size() / 2] >= 0;
+  rig.set_up(Quatd(Eigen::AngleAxisd(plus_z ? -M_PI / 2 : M_PI / 2, Vec3d::UnitX())));
+  return std::string("BVH up axis: the figure stands along ") + (plus_z ? "+Z" : "-Z") +
+         " (rest pose " + fmt("%.1f", rest_z / std::max(rest_y, 1e-12)) + " times, median frame " +
+         fmt("%.1f", motion_z / std::max(motion_y, 1e-12)) +
+         " times longer along Z than along Y): a Z-up file, turned upright (" +
+         (plus_z ? "+Z" : "-Z") + " -> +Y)";
 }
 
 struct Unit {
@@ -292,7 +374,10 @@ Asset load_bvh_text(std::string_view text, const std::string& path, const LoadOp
   asset.warnings = f.warnings;
   Rig rig(f);
 
-  // Units first (the extent does not depend on the root convention), then the convention.
+  // The joints' conventions and the up axis first, then the units (the extent does not depend
+  // on the roots' convention), then the roots' convention.
+  decide_joint_conventions(f, rig);
+  if (std::string w = stand_upright(f, rig); !w.empty()) asset.warnings.push_back(w);
   Extent ext = tallest_frame(f, rig);
   double unit = options.bvh_scale;
   std::string unit_msg;
@@ -300,19 +385,23 @@ Asset load_bvh_text(std::string_view text, const std::string& path, const LoadOp
     unit_msg = "BVH units: " + fmt("%g", unit) + " m per file unit (given); the figure is " +
                fmt("%.2f", ext.height * unit) + " m tall (vertical joint extent)";
   } else {
-    if (!(ext.height > 0)) {
+    if (!(ext.longest > 0)) {
       unit = 0.01;
       unit_msg = "BVH units: centimetres assumed (the figure has no vertical extent to judge by)";
     } else {
-      const Unit& u = guess_unit(ext.height);
+      const Unit& u = guess_unit(ext.longest);
       unit = u.metres;
       unit_msg = std::string("BVH units: ") + u.name + " assumed (1 unit = " + fmt("%.5g", unit) +
-                 " m; vertical joint extent " + fmt("%.4g", ext.height) +
-                 " units = " + fmt("%.2f", ext.height * unit) + " m on frame " +
-                 std::to_string(ext.frame) + "; --bvh-scale M overrides)";
+                 " m; " +
+                 (ext.longest_axis == 1 ? "vertical joint extent " : "joint extent along ") +
+                 (ext.longest_axis == 1   ? ""
+                  : ext.longest_axis == 0 ? "X "
+                                          : "Z ") +
+                 fmt("%.4g", ext.longest) + " units = " + fmt("%.2f", ext.longest * unit) +
+                 " m on frame " + std::to_string(ext.longest_frame) + "; --bvh-scale M overrides)";
     }
   }
-  asset.warnings.push_back(decide_conventions(f, rig, unit));
+  asset.warnings.push_back(decide_root_conventions(f, rig, unit));
   asset.warnings.push_back(unit_msg);
   if (ext.height > 0 && ext.height < 0.5 * ext.z_extent)
     asset.warnings.push_back("the figure is " + fmt("%.2f", ext.z_extent / ext.height) +
@@ -353,7 +442,7 @@ Asset load_bvh_text(std::string_view text, const std::string& path, const LoadOp
     s.names.push_back(name);
     s.parents.push_back(par ? to_tactile[jt.parent] : -1);
     Transform t;
-    t.translation = (jt.offset * unit).cast<float>();
+    t.translation = (rig.offset(int(j)) * unit).cast<float>();
     if (!par) t.translation.y() += float(lift * unit);
     s.rest.push_back(t);
   }

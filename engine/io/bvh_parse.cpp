@@ -341,7 +341,15 @@ const char* channel_name(Channel c) {
 }
 
 File parse(std::string_view text, const std::string& file) {
-  return Parser(text, file).run();
+  // A lone CR (classic Mac OS line ends, or a mix) ends a line as LF does.
+  bool lone_cr = false;
+  for (size_t i = 0; i < text.size() && !lone_cr; ++i)
+    lone_cr = text[i] == '\r' && (i + 1 == text.size() || text[i + 1] != '\n');
+  if (!lone_cr) return Parser(text, file).run();
+  std::string lf(text);
+  for (size_t i = 0; i < lf.size(); ++i)
+    if (lf[i] == '\r' && (i + 1 == lf.size() || lf[i + 1] != '\n')) lf[i] = '\n';
+  return Parser(lf, file).run();
 }
 
 } // namespace tactile::bvh

@@ -8,7 +8,8 @@
 //   ROOT name { OFFSET x y z  CHANNELS n c1..cn  (JOINT name { ... })*  (End Site { OFFSET x y z
 //   })? } (more ROOT blocks are accepted: a forest) MOTION  Frames: N  Frame Time: dt  then N lines
 //   of values
-// - Whitespace is any mix of spaces, tabs, CR and LF (CRLF files, mixed endings).
+// - Whitespace is any mix of spaces, tabs, CR and LF (CRLF files, mixed endings); a CR not
+//   followed by LF ends a line (CR-only files).
 // - Joint names are the rest of the line after ROOT/JOINT (3ds Max writes "Bip01 L Thigh").
 // - CHANNELS: 0 to 6 distinct names among X/Y/Z position and X/Y/Z rotation, any order, on any
 //   joint. An unknown name is an error naming the line and the channel.

@@ -13,6 +13,9 @@
 
 #include <Eigen/LU>
 #include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
 #include <map>
 
 namespace tactile::gltf {
@@ -109,6 +112,9 @@ void build_mesh(const Context& ctx, const NodeGraph& graph, const SkeletonBuild&
   const auto& m = *ctx.model;
   std::map<std::string, int> name_uses;
   size_t unweighted = 0, weighed = 0;
+  // Vertices whose weights do not sum to 1 (the glTF spec asks for 1; normalised here).
+  size_t off_sum = 0;
+  double low_sum = std::numeric_limits<double>::max(), high_sum = 0;
   for (size_t ni = 0; ni < m.nodes.size(); ++ni) {
     const auto& node = m.nodes[ni];
     if (node.mesh < 0) continue;
@@ -254,6 +260,14 @@ void build_mesh(const Context& ctx, const NodeGraph& graph, const SkeletonBuild&
             ++unweighted;
             list.push_back({0, 1.0});
           }
+          double total = 0;
+          for (const auto& e : list)
+            total += e.second;
+          if (std::abs(total - 1.0) > 0.01) {
+            ++off_sum;
+            low_sum = std::min(low_sum, total);
+            high_sum = std::max(high_sum, total);
+          }
           std::sort(list.begin(), list.end(),
                     [](const auto& x, const auto& y) { return x.second > y.second; });
           if (list.size() > size_t(Skin::kMaxInfluences)) list.resize(Skin::kMaxInfluences);
@@ -300,6 +314,13 @@ void build_mesh(const Context& ctx, const NodeGraph& graph, const SkeletonBuild&
   if (unweighted > 0)
     ctx.warn(std::to_string(unweighted) +
              " skinned vertices have no non-zero weight; bound to their skin's first joint");
+  if (off_sum > 0) {
+    char range[64];
+    std::snprintf(range, sizeof range, "%.3g to %.3g", low_sum, high_sum);
+    ctx.warn(std::to_string(off_sum) + " of " + std::to_string(weighed) +
+             " skinned vertices have weights that do not sum to 1 (" + range +
+             "); normalised to 1");
+  }
   try {
     skin.normalize();
   } catch (const Error& e) {

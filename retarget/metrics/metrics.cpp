@@ -261,8 +261,8 @@ Metrics compute_metrics(const Character& source, const Motion& source_motion,
                         const Character& target, const Motion& result,
                         const MetricsSettings& settings, const ContactAnalysis* contacts,
                         const ProgressFn& progress) {
-  HumanoidMap smap = map_humanoid_of(source.skeleton, source.source_path);
-  HumanoidMap tmap = map_humanoid_of(target.skeleton, target.source_path);
+  HumanoidMap smap = map_character(source);
+  HumanoidMap tmap = map_character(target);
   CanonRig srig = build_source_rig(source, smap, source_motion);
   CanonRig trig = build_canon_rig(target, tmap);
   MetricsCase in;

@@ -57,8 +57,8 @@ Retargeter::Retargeter(const Character& source, const Motion& motion, const Char
   report_progress(progress, 0.0, "mapping skeletons");
   source.require_usable_mesh();
   target.require_usable_mesh();
-  HumanoidMap smap = map_humanoid_of(source.skeleton, source.source_path);
-  HumanoidMap tmap = map_humanoid_of(target.skeleton, target.source_path);
+  HumanoidMap smap = map_character(source);
+  HumanoidMap tmap = map_character(target);
   I.source_rig = build_source_rig(source, smap, clip);
   I.target_rig = build_canon_rig(target, tmap);
   I.source_poses = canon_poses_from_motion(source.skeleton, I.source_rig, clip);

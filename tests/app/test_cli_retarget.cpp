@@ -1,5 +1,6 @@
 // tactile retarget and tactile eval on shared files: outputs, report keys, refused settings and
 // outputs (clear message, non-zero exit, no file left).
+#include "engine/core/files.h"
 #include "tests/io/test_gltf_reference.h"
 #include "tests/support.h"
 
@@ -365,4 +366,56 @@ TEST_CASE("retarget onto a skeleton that is no humanoid names the file", "[app]"
   CHECK(rc == 1);
   CHECK(log.find("error: " + target + ": not a usable humanoid skeleton") != std::string::npos);
   CHECK_FALSE(fs::exists(out));
+}
+
+TEST_CASE("retarget, make-motion, eval and render take humanoid map overrides", "[app]") {
+  TempDir dir;
+  auto write_map = [&](const std::string& name, const std::string& text) {
+    std::ofstream(dir.file(name)) << text;
+    return dir.file(name);
+  };
+  const std::string no_head = write_map("no_head.json", R"({"Head": null})");
+  // The source's left arm chain mapped one joint up: the copy turns other joints.
+  const std::string shifted =
+      write_map("shifted.json", R"({"LeftShoulder": null, "LeftArm": "LeftShoulder",
+                                    "LeftForeArm": "LeftArm", "LeftHand": "LeftForeArm"})");
+  const std::string no_chest = write_map("no_chest.json", R"({"Spine2": null})");
+  const std::string bulky = source_path("assets/characters/bulky.glb");
+  const std::string clap = source_path("assets/motions/clap.glb");
+  auto retarget = [&](const std::string& maps, const std::string& out, std::string& log) {
+    return run_command(tactile_cmd("retarget --quiet --source '" + clap + "' --target '" + bulky +
+                                   "' --method copy --out '" + out + "' " + maps),
+                       &log);
+  };
+  std::string log;
+  // An override that leaves the target without a head: refused, naming the override.
+  const std::string refused = dir.file("refused.glb");
+  CHECK(retarget("--target-map '" + no_head + "'", refused, log) == 1);
+  CHECK(log.find("missing Head") != std::string::npos);
+  CHECK(log.find("after the override " + no_head) != std::string::npos);
+  CHECK(retarget("--map '" + no_head + "'", refused, log) == 1); // the source's
+  CHECK(log.find("after the override " + no_head) != std::string::npos);
+  CHECK_FALSE(fs::exists(refused));
+  // Usable overrides are used: the outputs differ from the automatic map's.
+  const std::string plain = dir.file("plain.glb"), moved = dir.file("moved.glb");
+  REQUIRE(retarget("", plain, log) == 0);
+  REQUIRE(retarget("--map '" + shifted + "'", moved, log) == 0);
+  CHECK(tactile::read_file_bytes(plain) != tactile::read_file_bytes(moved));
+  // make-motion's character, an eval case's keys, render's count check.
+  CHECK(run_command(tactile_cmd("make-motion --quiet --character '" + bulky + "' --map '" +
+                                no_head + "' --motion clap --out '" + dir.file("m.glb") + "'"),
+                    &log) == 1);
+  CHECK(log.find("after the override " + no_head) != std::string::npos);
+  std::ofstream(dir.file("cases.json")) << R"([{"source": ")" << clap << R"(", "target": ")"
+                                        << bulky << R"(", "target_map": "no_head.json"}])";
+  CHECK(run_command(
+            tactile_cmd("eval --quiet --methods copy --cases '" + dir.file("cases.json") + "'"),
+            &log) == 1);
+  CHECK(log.find("after the override " + no_head) != std::string::npos);
+  CHECK(run_command(tactile_cmd("render --quiet --source '" + clap + "' --target '" + bulky +
+                                "' --target '" + bulky + "' --target-map '" + no_chest +
+                                "' --target-map '" + no_chest + "' --target-map '" + no_chest +
+                                "' --out '" + dir.file("r.mp4") + "'"),
+                    &log) == 2);
+  CHECK(log.find("--target-map is given 3 times for 2 targets") != std::string::npos);
 }

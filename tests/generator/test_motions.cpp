@@ -8,6 +8,7 @@
 #include "engine/generator/rig.h"
 #include "engine/humanoid/humanoid.h"
 #include "engine/io/io.h"
+#include "tests/motion_support.h"
 #include "tests/support.h"
 
 #include <map>
@@ -15,6 +16,7 @@
 
 using namespace tactile;
 using namespace tactile::gen;
+using tactile::test::max_distance;
 
 namespace {
 
@@ -313,14 +315,6 @@ std::vector<Vec3> joints_turned(const Skeleton& s, const Motion& m, const Quat& 
   return p;
 }
 
-float max_distance(const std::vector<Vec3>& a, const std::vector<Vec3>& b) {
-  REQUIRE(a.size() == b.size());
-  float d = 0;
-  for (size_t i = 0; i < a.size(); ++i)
-    d = std::max(d, (a[i] - b[i]).norm());
-  return d;
-}
-
 Quat quarter_turn() {
   return Quat(Eigen::AngleAxisf(float(M_PI) / 2, Vec3::UnitY()));
 }
@@ -366,6 +360,34 @@ TEST_CASE("an A-pose character facing +X is authored as the T-pose one, facing i
   const Vec3 d = w[size_t(walk.motion.frames - 1) * nj + ci(Canon::Hips)] - w[ci(Canon::Hips)];
   CHECK(d.x() > 1.5f);
   CHECK(std::abs(d.z()) < 0.05f);
+}
+
+TEST_CASE("a character standing off the origin is authored as at the origin, moved with it",
+          "[generator]") {
+  // Sideways too: the hips' and the clap's targets were once looked for on the plane x = 0.
+  const Character& t = source();
+  const Vec3 offset(1.5f, 0.0f, -2.0f);
+  Character c = t;
+  for (int j = 0; j < c.skeleton.size(); ++j)
+    if (c.skeleton.parents[j] < 0) c.skeleton.rest[j].translation += offset;
+  for (Vec3& p : c.mesh.positions)
+    p += offset;
+  const Mat4 back = Transform{-offset, Quat::Identity(), Vec3::Ones()}.matrix();
+  for (Mat4& m : c.skin.inverse_bind)
+    m = m * back;
+  for (const std::string& name : motion_names()) {
+    INFO(name);
+    const AuthoredMotion& ref = authored(name);
+    const AuthoredMotion am = make_motion(c, name);
+    REQUIRE(am.motion.frames == ref.motion.frames);
+    auto moved = joint_positions_all(t.skeleton, ref.motion);
+    for (Vec3& x : moved)
+      x += offset;
+    CHECK(max_distance(joint_positions_all(c.skeleton, am.motion), moved) < 1e-3f);
+    const AnnotationCheck ch = check_annotation(c, am.motion, am.annotation);
+    CHECK(ch.problem.empty());
+    CHECK(ch.contact_frames == check_annotation(t, ref.motion, ref.annotation).contact_frames);
+  }
 }
 
 TEST_CASE("fists weighted to finger bones and feet under the root (an IK rig) are authored",

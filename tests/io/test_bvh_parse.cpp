@@ -141,6 +141,18 @@ TEST_CASE("BVH: CRLF, tabs, attached braces, names with spaces and odd spacing p
   CHECK((world(a, 0, "Bip01 Hips") - Vec3(0.01f, 0.90f, 0.02f)).norm() < 1e-5f);
 }
 
+TEST_CASE("BVH: CR-only line ends (classic Mac OS) parse as LF ones", "[io]") {
+  TempDir d;
+  LoadOptions o;
+  o.bvh_scale = 0.01f;
+  const Asset lf = load_bvh(write(d, "lf.bvh", kTiny), o);
+  const Asset cr =
+      load_bvh(write(d, "cr.bvh", std::regex_replace(kTiny, std::regex("\n"), "\r")), o);
+  REQUIRE(cr.clips[0].frames == lf.clips[0].frames);
+  CHECK(cr.character.skeleton.names == lf.character.skeleton.names);
+  CHECK((world(cr, 1, "Chest_End") - world(lf, 1, "Chest_End")).norm() < 1e-6f);
+}
+
 TEST_CASE("BVH: zero End Sites are dropped, duplicate names made unique", "[io]") {
   std::string t = replace(kTiny, "OFFSET 0 -8 0", "OFFSET 0 0 0");
   t = replace(t, "JOINT Leg", "JOINT Chest");

@@ -5,6 +5,7 @@
 #include "engine/core/files.h"
 #include "engine/core/kinematics.h"
 #include "engine/io/bvh_export.h"
+#include "engine/io/bvh_import.h"
 #include "engine/io/bvh_parse.h"
 #include "engine/io/io.h"
 #include "tests/support.h"
@@ -14,6 +15,7 @@
 
 using namespace tactile;
 using tactile::test::data_path;
+using tactile::test::source_path;
 using tactile::test::TempDir;
 
 namespace {
@@ -226,4 +228,79 @@ TEST_CASE("BVH export refuses bad input and leaves no file behind", "[io]") {
     CHECK_THROWS_AS(save_bvh(out, s, bad), Error);
     CHECK(tactile::read_file_text(out) == before);
   }
+}
+
+namespace {
+
+// The bundled hands-on-hips on its own skeleton, every joint turned about X by `angle` about the
+// origin (a root rotation above the hips): +90 degrees stands the figure along +Z, facing -Y,
+// as Blender's Z-up world; -90 along -Z.
+void turned_clip(float angle, Skeleton& s, Motion& m, Skeleton& upright, Motion& original) {
+  const Asset a = load_asset(source_path("assets/motions/hands-on-hips.glb"));
+  REQUIRE(!a.clips.empty());
+  upright = a.character.skeleton;
+  original = a.clips[0];
+  s.names.assign(1, "ZupRoot");
+  s.parents.assign(1, -1);
+  s.rest.assign(1, Transform{});
+  s.rest[0].rotation = Quat(Eigen::AngleAxisf(angle, Vec3::UnitX()));
+  for (int j = 0; j < upright.size(); ++j) {
+    s.names.push_back(upright.names[j]);
+    s.parents.push_back(upright.parents[j] + 1);
+    s.rest.push_back(upright.rest[j]);
+  }
+  m = Motion::rest_pose(s, original.frames, original.fps);
+  for (int f = 0; f < m.frames; ++f)
+    for (int j = 0; j < upright.size(); ++j) {
+      m.rotation(f, j + 1) = original.rotation(f, j);
+      m.translation(f, j + 1) = original.translation(f, j);
+    }
+}
+
+bool has_warning(const Asset& a, const std::string& part) {
+  for (const std::string& w : a.warnings)
+    if (w.find(part) != std::string::npos) return true;
+  return false;
+}
+
+} // namespace
+
+TEST_CASE("BVH: a Z-up file is turned upright, +Z or -Z up", "[io]") {
+  for (float angle : {float(M_PI) / 2, -float(M_PI) / 2}) {
+    INFO(angle);
+    Skeleton s, upright;
+    Motion m, original;
+    turned_clip(angle, s, m, upright, original);
+    // In the file the figure stands along Z (its world positions, as bvh_export.h writes).
+    const Asset b = load_bvh_text(bvh_text(s, m), "zup.bvh");
+    CHECK(has_warning(b, angle > 0 ? "stands along +Z" : "stands along -Z"));
+    CHECK(has_warning(b, "centimetres assumed"));
+    const Skeleton& sb = b.character.skeleton;
+    // Turned upright: every joint where the Y-up clip has it (the synthetic root aside).
+    Skeleton named = upright;
+    CHECK(max_position_error(named, original, sb, b.clips[0]) < 1e-4f);
+  }
+  // The same clip written Y-up is not turned.
+  const Asset a = load_asset(source_path("assets/motions/hands-on-hips.glb"));
+  const Asset y = load_bvh_text(bvh_text(a.character.skeleton, a.clips[0]), "yup.bvh");
+  CHECK_FALSE(has_warning(y, "up axis"));
+}
+
+TEST_CASE("BVH: position channels on every joint do not make the figure taller", "[io]") {
+  // bvh_export.h gives every joint position channels (absolute values) when offsets change in
+  // the motion; the units were once guessed from a figure with each OFFSET counted twice.
+  const Asset a = load_asset(source_path("assets/motions/hands-on-hips.glb"));
+  const Skeleton& s = a.character.skeleton;
+  Motion m = a.clips[0];
+  for (int f = 0; f < m.frames; ++f)
+    for (int j = 1; j < s.size(); ++j)
+      m.translation(f, j) = s.rest[j].translation * (1.0f + 1e-3f * float(f % 2));
+  const std::string text = bvh_text(s, m);
+  const size_t spine = text.find("JOINT Spine");
+  REQUIRE(spine != std::string::npos);
+  REQUIRE(text.compare(text.find("CHANNELS ", spine), 11, "CHANNELS 6 ") == 0);
+  const Asset b = load_bvh_text(text, "allpos.bvh");
+  CHECK(has_warning(b, "centimetres assumed"));
+  CHECK(has_warning(b, " units = 1.5")); // the figure's 1.56 m extent, not 3.1 m
+  CHECK(max_position_error(s, m, b.character.skeleton, b.clips[0]) < 1e-4f);
 }

@@ -251,6 +251,28 @@ TEST_CASE("skin weights that are all zero are refused", "[io]") {
   expect_error(dir.file("zero.glb"), "zero weights");
 }
 
+TEST_CASE("skin weights that do not sum to 1 are normalised with a warning", "[io]") {
+  TempDir dir;
+  auto g = tiny_character();
+  int w = g.doc["meshes"][0]["primitives"][0]["attributes"]["WEIGHTS_0"];
+  REQUIRE(g.doc["accessors"][w]["componentType"] == 5126);
+  const size_t n = g.doc["accessors"][w]["count"].get<size_t>();
+  std::vector<float> weights(n * 4, 0.0f);
+  for (size_t v = 0; v < n; ++v)
+    weights[v * 4] = v == 0 ? 1.0f : 0.8f; // one vertex as the spec asks, the others at 0.8
+  overwrite(g, w, weights);
+  g.write_glb(dir.file("sum.glb"));
+  const Asset a = load_gltf(dir.file("sum.glb"));
+  bool warned = false;
+  for (const auto& m : a.warnings)
+    warned |= m.find(std::to_string(n - 1) + " of " + std::to_string(n) +
+                     " skinned vertices have weights that do not sum to 1 (0.8 to 0.8)") !=
+              std::string::npos;
+  CHECK(warned);
+  for (const auto& vw : a.character.skin.weights)
+    CHECK(vw[0] + vw[1] + vw[2] + vw[3] == Approx(1.0f));
+}
+
 TEST_CASE("broken references and indices are errors", "[io]") {
   TempDir dir;
   {

@@ -211,6 +211,19 @@ TEST_CASE("viewer drop: files open in the chosen role", "[viewer]") {
   CHECK(r.targets == files);
   r = drop_request(cur, {}, DropRole::Source);
   CHECK(r.source == cur.source);
+  // Humanoid map overrides stay with their files: the source's while it is shown, a target's
+  // with that target, none for the files dropped.
+  OpenRequest mapped = cur;
+  mapped.source_map = "/a/src.map.json";
+  mapped.target_maps = {"/a/t1.map.json"};
+  r = drop_request(mapped, files, DropRole::AddTargets);
+  CHECK(r.source_map == mapped.source_map);
+  CHECK(r.target_maps == std::vector<std::string>{"/a/t1.map.json", "", ""});
+  r = drop_request(mapped, files, DropRole::Source);
+  CHECK(r.source_map.empty());
+  CHECK(r.target_maps == mapped.target_maps);
+  r = drop_request(mapped, files, DropRole::ReplaceTargets);
+  CHECK(r.target_maps.empty());
 }
 
 TEST_CASE("viewer drop: a bad dropped file shows an error in the window, nothing crashes",
