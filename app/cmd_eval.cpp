@@ -60,6 +60,10 @@ std::vector<Case> read_cases(const std::string& path) {
     if (k.name.empty()) k.name = "case " + std::to_string(i);
     if (k.source.empty() || k.target.empty())
       throw Error(path, "case " + std::to_string(i) + " needs \"source\" and \"target\"");
+    // A map override's file is read once a case runs: a missing one is refused before any.
+    for (const auto& [key, file] : {std::pair{"map", k.map}, std::pair{"target_map", k.target_map}})
+      if (!file.empty() && !std::filesystem::exists(file))
+        throw Error(path, which + ": \"" + key + "\" file not found: " + file);
     for (const Case& other : cases)
       if (other.name == k.name)
         throw Error(path, which + " repeats the name \"" + k.name + "\" (rows must be told apart)");

@@ -82,9 +82,10 @@ int run(int argc, char** argv) {
   check_writable(out);
   if (!report.empty()) check_writable(report);
 
+  const std::string target_map = maps.target(0, 1); // a repeated --target-map before loading
   LoadedInputs in = load_inputs(source, motion, clip, target, sf.bvh_scale_checked());
   in.source.character.map_override = maps.source;
-  in.target.character.map_override = maps.target(0, 1);
+  in.target.character.map_override = target_map;
   print_warnings(in.warnings);
   Motion gt;
   RunOptions options;

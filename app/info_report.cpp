@@ -194,10 +194,9 @@ std::string info_text(const json& j) {
 json info_for_file(const std::string& path, float bvh_scale, const std::string& map_json) {
   LoadOptions opt;
   opt.bvh_scale = bvh_scale;
-  const Asset asset = load_asset(path, opt);
-  HumanoidMap map = map_humanoid_partial(asset.character.skeleton);
-  if (!map_json.empty()) apply_humanoid_override(map, asset.character.skeleton, map_json);
-  return info_json(asset, map);
+  Asset asset = load_asset(path, opt);
+  asset.character.map_override = map_json;
+  return info_json(asset, map_character_partial(asset.character));
 }
 
 } // namespace tactile::app

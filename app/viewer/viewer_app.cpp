@@ -107,6 +107,7 @@ void ViewerState::open(const OpenRequest& r) {
   clip = r.clip;
   targets_text = join_commas(r.targets);
   bvh_scale = r.bvh_scale;
+  requested = r;
   session->open(r, settings);
 }
 
@@ -162,7 +163,10 @@ void ViewerState::open_dropped(DropRole role) {
   if (dropped.empty()) return;
   // The open files are the shown scene's (the text fields may hold unsubmitted edits).
   OpenRequest r = drop_request(scene ? scene->request : OpenRequest{}, dropped, role);
-  if (!scene) r.bvh_scale = bvh_scale; // nothing shown yet: view --bvh-scale, in the field
+  if (!scene) {
+    r.bvh_scale = bvh_scale; // nothing shown yet: view --bvh-scale, in the field
+    carry_maps(requested, r);
+  }
   dropped.clear();
   open(r);
 }
@@ -185,7 +189,7 @@ void ViewerState::open_from_fields() {
   r.motion = motion_path;
   r.clip = clip;
   r.targets = split_commas(targets_text);
-  if (scene) carry_maps(scene->request, r);
+  carry_maps(requested, r);
   open(r);
 }
 

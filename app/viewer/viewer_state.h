@@ -58,6 +58,9 @@ struct ViewerState {
   // Text fields.
   std::string source_path, motion_path, clip, targets_text;
   float bvh_scale = 0; ///< metres per BVH file unit for Open (0: automatic; view --bvh-scale)
+  /// The last request opened, shown or not (Open and drops carry its map overrides, carry_maps,
+  /// even when it failed to load).
+  OpenRequest requested;
   std::string export_path = "retargeted.glb", screenshot_path = "tactile-view.png";
   int export_target = 0;
   int plot_target = 0;

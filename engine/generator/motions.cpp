@@ -20,6 +20,17 @@ Vec3 joint_pos(const Author& a, const Pose& p, Canon c) {
   return a.world(p)[a.rig().need(c)].block<3, 1>(0, 3);
 }
 
+// The x of the character's own origin in pose p: its skeleton root above the hips (where a
+// file puts the figure: the plane the body is built around, whatever a joint's small offset
+// off it; the Monk's chest sits off it).
+float midline_x(const Author& a, const Pose& p) {
+  const auto& parents = a.character().skeleton.parents;
+  int root = a.rig().need(Canon::Hips);
+  while (parents[root] >= 0)
+    root = parents[root];
+  return a.world(p)[root](0, 3);
+}
+
 float lift_hand(const Author& a, Pose& p, Side s, float start_above = 0);
 
 // The same pose with side s's palm moved `away` along the surface normal of its target, and
@@ -181,7 +192,7 @@ void clap(const Author& a, Timeline& tl, int claps) {
   // Meeting point in front of the chest.
   const Vec3 chest = joint_pos(a, idle, Canon::Spine2) + Vec3(0, 0.08f * s, 0);
   int front = a.surface_vertex(idle, chest, Vec3::UnitZ(), {Canon::Spine2, Canon::Spine1});
-  Vec3 meet(chest.x(), chest.y(), a.vertex(idle, front).z() + 0.27f * s);
+  Vec3 meet(midline_x(a, idle), chest.y(), a.vertex(idle, front).z() + 0.27f * s);
   const Vec3 fingers(0, 0.45f, 1.0f);
   const Vec3 pole_l(1, -1, -0.3f), pole_r(-1, -1, -0.3f);
   // Arms too short for that (a broad chest, a chibi): the hands meet nearer the chest, down
@@ -257,7 +268,7 @@ void hands_on_hips(const Author& a, Timeline& tl) {
     for (int k = 0; k < 2; ++k) {
       const Side side = k == 0 ? Side::Left : Side::Right;
       const float sx = k == 0 ? 1.0f : -1.0f;
-      tv[k] = a.surface_vertex(idle, Vec3(hips.x(), y, hips.z()), Vec3(sx, 0, 0.15f),
+      tv[k] = a.surface_vertex(idle, Vec3(midline_x(a, idle), y, hips.z()), Vec3(sx, 0, 0.15f),
                                {Canon::Hips, Canon::Spine});
       all = join(all, a.touch(contact, side, tv[k], fingers, Vec3(sx, 0, -0.5f), others));
     }

@@ -6,7 +6,10 @@
 
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <map>
+#include <utility>
+#include <vector>
 
 namespace tactile {
 namespace {
@@ -27,11 +30,25 @@ int canon_index(const std::string& name) {
 void apply_humanoid_override(HumanoidMap& m, const Skeleton& s, const std::string& json_path) {
   const std::string text = read_file_text(json_path);
   nlohmann::json doc;
+  std::string repeated; // a key given twice in the object (JSON keeps the last: refused)
+  std::vector<std::string> keys;
   try {
-    doc = nlohmann::json::parse(text);
+    doc = nlohmann::json::parse(
+        text, [&](int depth, nlohmann::json::parse_event_t event, nlohmann::json& parsed) {
+          if (event == nlohmann::json::parse_event_t::key && depth == 1) {
+            const std::string k = parsed.get<std::string>();
+            if (repeated.empty() && std::find(keys.begin(), keys.end(), k) != keys.end())
+              repeated = k;
+            keys.push_back(k);
+          }
+          return true;
+        });
   } catch (const nlohmann::json::parse_error& e) {
     throw Error(json_path, std::string("not valid JSON: ") + e.what());
   }
+  if (!repeated.empty())
+    throw Error(json_path,
+                quoted(std::as_const(repeated)) + " is given twice (which one is meant?)");
   if (!doc.is_object())
     throw Error(json_path, "expected a JSON object {\"Hips\": \"joint name\", ...} mapping "
                            "canonical joint names to skeleton joint names");
@@ -66,6 +83,7 @@ void apply_humanoid_override(HumanoidMap& m, const Skeleton& s, const std::strin
     }
     chosen[c] = j;
   }
+  const HumanoidMap automatic = m;
   for (auto [c, j] : chosen) {
     // A joint taken by the override leaves the canonical joint that had it automatically.
     if (j >= 0)
@@ -81,6 +99,22 @@ void apply_humanoid_override(HumanoidMap& m, const Skeleton& s, const std::strin
                       (j >= 0 ? quoted(s.names[j]) : std::string("none")) + " (was " +
                       (before >= 0 ? quoted(s.names[before]) : std::string("none")) + ") from " +
                       json_path);
+  }
+  // The hips are the top of the figure: a map that puts them below another mapped joint (Hips
+  // and Head swapped) turns the body inside out (make-motion's walk ran out of memory on one).
+  const int hips = m.joint[ci(Canon::Hips)];
+  for (int c = 0; c < kCanonCount && hips >= 0; ++c) {
+    const int j = m.joint[c];
+    if (c == ci(Canon::Hips) || j < 0) continue;
+    for (int a = s.parents[hips]; a >= 0; a = s.parents[a])
+      if (a == j) {
+        const std::string problem = "the map puts Hips (" + quoted(s.names[hips]) + ") below " +
+                                    kCanonName[c] + " (" + quoted(s.names[j]) +
+                                    ") in the skeleton: the hips must be above every other "
+                                    "mapped joint";
+        m = automatic;
+        throw Error(json_path, problem);
+      }
   }
 }
 
@@ -99,7 +133,8 @@ HumanoidMap map_humanoid(const Skeleton& s, const std::string& override_json) {
       msg += "; after the override " + override_json;
     else
       msg += "; a JSON override (canonical name -> joint name; --map for a source or a "
-             "make-motion character, --target-map for a target) can name them";
+             "make-motion character, --target-map for a target, an eval case's \"map\" / "
+             "\"target_map\") can name them";
     throw Error(msg);
   }
   return m;

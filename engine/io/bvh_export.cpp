@@ -185,8 +185,8 @@ std::string bvh_text(const Skeleton& s, const Motion& m, const std::string& file
   }
   for (Node& nd : nodes) {
     if (nd.joint < 0 || nd.root || !nd.children.empty() || nd.positions) continue;
-    const std::string& name = s.names[nd.joint];
-    const bool named_end = name.size() > 4 && name.compare(name.size() - 4, 4, "_End") == 0;
+    // Only the importer's own name for it comes back: "HeadTop_End" under "Head" stays a joint.
+    const bool named_end = s.names[nd.joint] == s.names[s.parents[nd.joint]] + "_End";
     if (named_end && nodes[node_of[s.parents[nd.joint]]].children.size() == 1) nd.end_site = true;
   }
 

@@ -13,8 +13,9 @@
 // - Other joints get 3 rotation channels, or 6 (position channels first, absolute values, OFFSET
 //   = rest offset) when their offset from the parent changes during the motion (animated
 //   translation or scale).
-// - A leaf joint named "*_End" with a fixed offset that is its parent's only child is written as
-//   its parent's End Site (the importer's naming of End Sites); any other leaf gets an
+// - A leaf joint named "<parent>_End" with a fixed offset that is its parent's only child is
+//   written as its parent's End Site (the importer's name for End Sites, so the name comes back;
+//   Mixamo's "HeadTop_End" under "Head" stays a joint); any other leaf gets an
 //   "End Site { OFFSET 0 0 0 }", which the importer drops again.
 //
 // Baking the rest pose. BVH has no rest rotations and no scales; Tactile skeletons (from glTF)

@@ -3,6 +3,7 @@
 #include "engine/core/error.h"
 #include "engine/core/files.h"
 #include "engine/core/quantile.h"
+#include "engine/humanoid/humanoid.h"
 #include "engine/io/bvh_parse.h"
 
 #include <algorithm>
@@ -211,6 +212,15 @@ double rest_lift(const bvh::File& f, const Rig& rig, double clip_height, double 
   return lift;
 }
 
+/// The frames a measure samples: up to 64 spread over the clip.
+std::vector<int> sampled_frames(const bvh::File& f) {
+  const int samples = std::min(f.frames, 64);
+  std::vector<int> out;
+  for (int s = 0; s < samples; ++s)
+    out.push_back(samples > 1 ? int(std::lround(double(s) * (f.frames - 1) / (samples - 1))) : 0);
+  return out;
+}
+
 struct Extent {
   double height = 0;   ///< largest vertical joint extent over the sampled frames
   double z_extent = 0; ///< Z extent on that frame
@@ -223,23 +233,31 @@ struct Extent {
 Extent tallest_frame(const bvh::File& f, const Rig& rig) {
   Extent e;
   std::vector<Vec3d> p;
-  const int samples = std::min(f.frames, 64);
-  for (int s = 0; s < samples; ++s) {
-    int fr = samples > 1 ? int(std::lround(double(s) * (f.frames - 1) / (samples - 1))) : 0;
+  bool first = true;
+  for (int fr : sampled_frames(f)) {
     rig.positions(fr, p);
     Vec3d lo = p[0], hi = p[0];
     for (const auto& q : p) {
       lo = lo.cwiseMin(q);
       hi = hi.cwiseMax(q);
     }
-    if (hi.y() - lo.y() > e.height || s == 0) {
+    if (hi.y() - lo.y() > e.height || first) {
+      first = false;
       e.height = hi.y() - lo.y();
       e.z_extent = hi.z() - lo.z();
       e.frame = fr;
     }
+    // Below the roots (a marker root left at the origin while the figure travels is no part of
+    // the figure).
+    Vec3d blo = Vec3d::Constant(std::numeric_limits<double>::max()), bhi = -blo;
+    for (int j = 0; j < int(p.size()); ++j)
+      if (f.joints[j].parent >= 0 || p.size() == 1) {
+        blo = blo.cwiseMin(p[j]);
+        bhi = bhi.cwiseMax(p[j]);
+      }
     for (int a = 0; a < 3; ++a)
-      if (hi[a] - lo[a] > e.longest) {
-        e.longest = hi[a] - lo[a];
+      if (bhi[a] - blo[a] > e.longest) {
+        e.longest = bhi[a] - blo[a];
         e.longest_axis = a;
         e.longest_frame = fr;
       }
@@ -247,59 +265,87 @@ Extent tallest_frame(const bvh::File& f, const Rig& rig) {
   return e;
 }
 
-/// Median over up to 64 frames spread over the clip of each frame's joint extent along Y and Z.
-std::pair<double, double> median_extents(const bvh::File& f, const Rig& rig) {
-  std::vector<double> ys, zs;
-  std::vector<Vec3d> p;
-  const int samples = std::min(f.frames, 64);
-  for (int s = 0; s < samples; ++s) {
-    const int fr = samples > 1 ? int(std::lround(double(s) * (f.frames - 1) / (samples - 1))) : 0;
-    rig.positions(fr, p);
-    Vec3d lo = p[0], hi = p[0];
-    for (const auto& q : p) {
-      lo = lo.cwiseMin(q);
-      hi = hi.cwiseMax(q);
-    }
-    ys.push_back(hi.y() - lo.y());
-    zs.push_back(hi.z() - lo.z());
-  }
-  auto median = [](std::vector<double>& v) {
-    std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
-    return v[v.size() / 2];
-  };
-  return {median(ys), median(zs)};
+/// The axis a vector points along (0 +X, 1 -X, 2 +Y, 3 -Y, 4 +Z, 5 -Z), or -1 when no axis
+/// carries at least 70 % of its length.
+int dominant_axis(const Vec3d& v) {
+  int a = 0;
+  for (int k = 1; k < 3; ++k)
+    if (std::abs(v[k]) > std::abs(v[a])) a = k;
+  if (!(std::abs(v[a]) >= 0.7 * v.norm()) || v.norm() == 0) return -1;
+  return 2 * a + (v[a] < 0 ? 1 : 0);
 }
 
-/// A Z-up file (bvh_import.h, "Up axis"): when the rest pose and the motion's frames both stand
-/// along Z, turns the rig so that the figure stands along +Y. Returns the warning, or "".
+const char* axis_name(int a) {
+  static const char* names[] = {"+X", "-X", "+Y", "-Y", "+Z", "-Z"};
+  return a >= 0 && a < 6 ? names[a] : "?";
+}
+
+/// A file whose figure stands along another axis than +Y (bvh_import.h, "Up axis"): turns the
+/// rig so that the head is above the feet along +Y. Returns the warning, or "".
 std::string stand_upright(const bvh::File& f, Rig& rig) {
-  // The rest pose: no rotations, the OFFSETs.
+  // The head and the feet by the humanoid map of the file's names and hierarchy.
+  Skeleton s;
   std::vector<Vec3d> rest(f.joints.size());
   for (size_t j = 0; j < f.joints.size(); ++j) {
-    const int par = f.joints[j].parent;
-    rest[j] = (par >= 0 ? rest[size_t(par)] : Vec3d::Zero()) + f.joints[j].offset;
+    const bvh::Joint& jt = f.joints[j];
+    s.names.push_back(jt.end_site ? f.joints[size_t(jt.parent)].name + "_End" : jt.name);
+    s.parents.push_back(jt.parent);
+    Transform t;
+    t.translation = jt.offset.cast<float>();
+    s.rest.push_back(t);
+    rest[j] = (jt.parent >= 0 ? rest[size_t(jt.parent)] : Vec3d::Zero()) + jt.offset;
   }
-  Vec3d lo = rest[0], hi = rest[0];
-  for (const auto& q : rest) {
-    lo = lo.cwiseMin(q);
-    hi = hi.cwiseMax(q);
+  HumanoidMap map;
+  try {
+    map = map_humanoid_partial(s);
+  } catch (const std::exception&) {
+    return {};
   }
-  const double rest_y = hi.y() - lo.y(), rest_z = hi.z() - lo.z();
-  const auto [motion_y, motion_z] = median_extents(f, rig);
-  constexpr double kRatio = 1.5;
-  if (!(rest_z > kRatio * rest_y && motion_z > kRatio * motion_y)) return {};
-  // +Z or -Z up: most joints (spine, head, arms, fingers) are above the root, the legs below.
-  std::vector<double> above;
-  for (size_t j = 0; j < rest.size(); ++j)
-    if (f.joints[j].parent >= 0) above.push_back(rest[j].z() - rest[0].z());
-  std::nth_element(above.begin(), above.begin() + above.size() / 2, above.end());
-  const bool plus_z = above.empty() || above[above.size() / 2] >= 0;
-  rig.set_up(Quatd(Eigen::AngleAxisd(plus_z ? -M_PI / 2 : M_PI / 2, Vec3d::UnitX())));
-  return std::string("BVH up axis: the figure stands along ") + (plus_z ? "+Z" : "-Z") +
-         " (rest pose " + fmt("%.1f", rest_z / std::max(rest_y, 1e-12)) + " times, median frame " +
-         fmt("%.1f", motion_z / std::max(motion_y, 1e-12)) +
-         " times longer along Z than along Y): a Z-up file, turned upright (" +
-         (plus_z ? "+Z" : "-Z") + " -> +Y)";
+  const int head = map.joint[ci(Canon::Head)];
+  const int feet[2] = {map.joint[ci(Canon::LeftFoot)], map.joint[ci(Canon::RightFoot)]};
+  if (head < 0 || (feet[0] < 0 && feet[1] < 0)) return {}; // no figure to judge by
+  auto up_of = [&](const std::vector<Vec3d>& p) {
+    Vec3d base = Vec3d::Zero();
+    int n = 0;
+    for (int ft : feet)
+      if (ft >= 0) base += p[size_t(ft)], ++n;
+    return Vec3d(p[size_t(head)] - base / n);
+  };
+  // The motion: the median of the head-over-feet vector per axis over the sampled frames.
+  std::vector<double> comp[3];
+  std::vector<Vec3d> p;
+  for (int fr : sampled_frames(f)) {
+    rig.positions(fr, p);
+    const Vec3d u = up_of(p);
+    for (int k = 0; k < 3; ++k)
+      comp[k].push_back(u[k]);
+  }
+  Vec3d motion_up;
+  for (int k = 0; k < 3; ++k) {
+    std::nth_element(comp[k].begin(), comp[k].begin() + comp[k].size() / 2, comp[k].end());
+    motion_up[k] = comp[k][comp[k].size() / 2];
+  }
+  const int along = dominant_axis(motion_up), rest_along = dominant_axis(up_of(rest));
+  if (along < 0 || along == 2) return {};
+  // A rest standing along +Y (the BVH convention's T-pose) with a motion that lies: a clip of
+  // someone lying down, not a turned file.
+  if (rest_along == 2)
+    return std::string("BVH up axis: the head is ") + axis_name(along) +
+           " of the feet in most frames while the rest pose stands along +Y: kept as it is "
+           "(a figure lying down)";
+  static const Quatd turns[6] = {
+      Quatd(Eigen::AngleAxisd(M_PI / 2, Vec3d::UnitZ())),  // +X -> +Y
+      Quatd(Eigen::AngleAxisd(-M_PI / 2, Vec3d::UnitZ())), // -X -> +Y
+      Quatd::Identity(),
+      Quatd(Eigen::AngleAxisd(M_PI, Vec3d::UnitX())),      // -Y -> +Y
+      Quatd(Eigen::AngleAxisd(-M_PI / 2, Vec3d::UnitX())), // +Z -> +Y (-Y forward -> +Z)
+      Quatd(Eigen::AngleAxisd(M_PI / 2, Vec3d::UnitX())),  // -Z -> +Y
+  };
+  rig.set_up(turns[along]);
+  return std::string("BVH up axis: the figure stands along ") + axis_name(along) +
+         " (its head over its feet in most frames; rest pose " +
+         (rest_along >= 0 ? std::string("along ") + axis_name(rest_along) : "along no axis") +
+         "): turned upright (" + axis_name(along) + " -> +Y)";
 }
 
 struct Unit {
@@ -385,6 +431,14 @@ Asset load_bvh_text(std::string_view text, const std::string& path, const LoadOp
     unit_msg = "BVH units: " + fmt("%g", unit) + " m per file unit (given); the figure is " +
                fmt("%.2f", ext.height * unit) + " m tall (vertical joint extent)";
   } else {
+    // The height, unless the figure clearly lies (its longest extent 1.5 times its height; an
+    // arm span or a stride is about the height at most).
+    const bool lying = ext.longest > 1.5 * ext.height;
+    if (!lying) {
+      ext.longest = ext.height;
+      ext.longest_axis = 1;
+      ext.longest_frame = ext.frame;
+    }
     if (!(ext.longest > 0)) {
       unit = 0.01;
       unit_msg = "BVH units: centimetres assumed (the figure has no vertical extent to judge by)";

@@ -42,9 +42,10 @@
 //
 // Units. LoadOptions::bvh_scale (metres per file unit) when > 0. Otherwise: the figure's joint
 // extent (all joints and End Sites, max - min along each axis) is measured on up to 64 frames
-// spread over the clip and the largest value over the axes and frames is taken (the tallest
-// pose: a standing person, not a crouch; along the body when it lies, as a clip whose root
-// turns a Y-up skeleton to lie along Z; a stride or an arm span is shorter); the candidate unit
+// spread over the clip and the largest vertical value is taken (the tallest pose: a standing
+// person, not a crouch), or the largest along any axis (non-root joints) when that is more
+// than 1.5 times as long (the figure lies: a clip whose root turns a Y-up skeleton along Z); the
+// candidate unit
 // among millimetre, centimetre, inch, CMU unit (1/0.45 inch = 0.05644 m, the cgspeed
 // 3dsMax-friendly files) and metre that brings this extent nearest to 1.6 m (in ratio) is chosen.
 // The unit and the extent go into Asset::warnings. Adults of 1.0-2.5 m come out right in cm files;
@@ -58,18 +59,19 @@
 // Frame rate: fps = 1 / Frame Time, snapped to the nearest integer when the Frame Time is that
 // integer's period to within 1e-5 s (0.016667 -> 60, 0.0083333 -> 120; 29.97 stays).
 //
-// Up axis: BVH is +Y up by convention. A Z-up file (Blender's BVH export writes its Z-up world;
-// 3ds Max and MotionBuilder exports can be Z-up too) is turned upright: when both the rest pose
-// (the OFFSETs) and the motion (the median over up to 64 frames of each frame's joint extent)
-// are more than 1.5 times longer along Z than along Y, every offset, translation and rotation is
-// turned by -90 degrees about X (+Z up -> +Y up, -Y forward -> +Z), or +90 degrees when most
-// joints of the rest pose are below the root along Z (a -Z-up file), with a warning. Both must
-// agree: the iClone CC_Base rests lie along Z while their motion stands along Y (cmu_02_01's
-// RL_BoneRoot rotates its Z-offset hips upright itself), and a Y-up clip of someone lying down
-// still has an upright rest. Otherwise, when the figure's vertical extent is less than half its
-// Z extent on the tallest frame, a warning says the file may be Z-up (nothing is rotated). The
-// joints' position-channel conventions are decided before, the units after (both measure the
-// figure).
+// Up axis: BVH is +Y up by convention. A file whose figure stands along another axis (Blender's
+// BVH export writes its Z-up world; 3ds Max and MotionBuilder exports can be Z-up too) is turned
+// upright: the humanoid map of the file's names and hierarchy (engine/humanoid) gives the head
+// and the feet, and when the head is over the feet along another axis than +Y (the median of
+// the head-minus-feet vector over up to 64 frames, one axis carrying at least 70 % of it) every
+// offset, translation and rotation is turned to bring that axis to +Y (+Z: -90 degrees about X,
+// so Blender's -Y forward becomes +Z), with a warning. A rest pose standing along +Y with such a
+// motion is a clip lying down, kept (with a warning). The motion decides, not the rest: the
+// iClone CC_Base rests lie along Z while their motion stands along Y; a prop joint far out (a
+// camera bone) does not move the head. Without a head and a foot to judge by, nothing is turned;
+// when the figure's vertical extent is then less than half its Z extent on the tallest frame, a
+// warning says the file may be Z-up. The joints' position-channel conventions are decided before,
+// the units after (both measure the figure).
 #pragma once
 
 #include "engine/io/io.h"

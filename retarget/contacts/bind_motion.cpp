@@ -10,9 +10,8 @@ namespace tactile {
 
 namespace {
 
-bool same_transform(const Transform& a, const Transform& b, float length) {
-  return a.rotation.angularDistance(b.rotation) < 1e-4f &&
-         (a.translation - b.translation).norm() <= 1e-5f * length &&
+bool same_offset(const Transform& a, const Transform& b, float length) {
+  return (a.translation - b.translation).norm() <= 1e-5f * length &&
          (a.scale - b.scale).cwiseAbs().maxCoeff() < 1e-5f;
 }
 
@@ -68,21 +67,24 @@ Motion copy_locals(const Skeleton& to, const Motion& m, const std::vector<int>& 
   return out;
 }
 
-// World rotations relative to the rest, rest offsets, the root's displacement (file comment).
+// World rotations relative to the rest, rest offsets, the root's position (file comment).
 Motion rebind_world(const Skeleton& to, const Skeleton& from, const Motion& m,
-                    const std::vector<int>& src) {
-  const auto [lt, lf] = bone_lengths(to, from, src);
+                    const std::vector<int>& src, double lt, double lf) {
   const float ratio = lt > 0 && lf > 0 ? float(lt / lf) : 1.0f;
   const auto to_rest = to.rest_world(), from_rest = from.rest_world();
   std::vector<Mat3> from_rest_rot_inv(from.size());
   for (int j = 0; j < from.size(); ++j)
     from_rest_rot_inv[j] =
         Transform::from_matrix(from_rest[j]).rotation.toRotationMatrix().transpose();
-  // Joints whose offset the motion animates (beyond the rest's, anywhere in the clip).
+  // Joints placed at the motion's world position: the top matched joints (the root, or one
+  // under an unmatched parent: a Reference or RL_BoneRoot joint above the hips may carry the
+  // root motion), and those whose offset the motion animates beyond the rest's.
   const float tiny = 1e-5f * float(std::max(lf, 1e-6));
   std::vector<char> moves(to.size(), 0);
   for (int j = 0; j < to.size(); ++j) {
     if (src[j] < 0) continue;
+    const int p = to.parents[j];
+    moves[j] = p < 0 || src[p] < 0 || from.parents[src[j]] != src[p];
     for (int f = 0; f < m.frames && !moves[j]; ++f)
       moves[j] = (m.translation(f, src[j]) - from.rest[src[j]].translation).norm() > tiny;
   }
@@ -142,11 +144,19 @@ Motion bind_motion(const Skeleton& to, const Skeleton& from, const Motion& m,
                           " joint names found");
   const auto [lt, lf] = bone_lengths(to, from, src);
   const float length = float(std::max(lt, lf));
-  bool same_rest = true;
-  for (int j = 0; j < to.size() && same_rest; ++j)
-    if (src[j] >= 0) same_rest = same_transform(to.rest[j], from.rest[src[j]], length);
+  // The same offsets below the roots (the roots' rest placement may differ: a BVH root OFFSET
+  // of 0): the local transforms hold the same pose, whatever the rest rotations (a body made
+  // around a BVH skeleton straightens its rest to a T-pose and keeps the file's offsets).
+  bool same_offsets = true, same_rest = true;
+  for (int j = 0; j < to.size() && same_offsets; ++j) {
+    if (src[j] < 0) continue;
+    const Transform &a = to.rest[j], &b = from.rest[src[j]];
+    same_rest =
+        same_rest && same_offset(a, b, length) && a.rotation.angularDistance(b.rotation) < 1e-4f;
+    if (to.parents[j] >= 0) same_offsets = same_offset(a, b, length);
+  }
   if (same_rest && to.names == from.names) return m;
-  return same_rest ? copy_locals(to, m, src) : rebind_world(to, from, m, src);
+  return same_offsets ? copy_locals(to, m, src) : rebind_world(to, from, m, src, lt, lf);
 }
 
 } // namespace tactile

@@ -412,6 +412,13 @@ TEST_CASE("retarget, make-motion, eval and render take humanoid map overrides", 
             tactile_cmd("eval --quiet --methods copy --cases '" + dir.file("cases.json") + "'"),
             &log) == 1);
   CHECK(log.find("after the override " + no_head) != std::string::npos);
+  std::ofstream(dir.file("absent.json")) << R"([{"source": ")" << clap << R"(", "target": ")"
+                                         << bulky << R"(", "map": "nowhere.json"}])";
+  CHECK(run_command(
+            tactile_cmd("eval --quiet --methods copy --cases '" + dir.file("absent.json") + "'"),
+            &log) == 1);
+  CHECK(log.find("case 0: \"map\" file not found: " + dir.file("nowhere.json")) !=
+        std::string::npos);
   CHECK(run_command(tactile_cmd("render --quiet --source '" + clap + "' --target '" + bulky +
                                 "' --target '" + bulky + "' --target-map '" + no_chest +
                                 "' --target-map '" + no_chest + "' --target-map '" + no_chest +

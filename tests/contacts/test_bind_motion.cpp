@@ -3,6 +3,7 @@
 // that rig with its joints where they were; skeletons that agree keep the motion as it is.
 #include "engine/core/error.h"
 #include "engine/core/kinematics.h"
+#include "engine/generator/skeleton_body.h"
 #include "engine/io/bvh_export.h"
 #include "engine/io/bvh_import.h"
 #include "engine/io/io.h"
@@ -70,15 +71,30 @@ TEST_CASE("a BVH written from a rig with rest rotations binds back onto that rig
   const Motion bound = bind_motion(s, bvh.character.skeleton, bvh.clips[0], "clip.bvh");
   REQUIRE(bound.joints == s.size());
   CHECK(max_distance(joint_positions_all(s, bound), expected) < 1e-3f);
-  // Copying the BVH's local rotations by name (as before) put the joints elsewhere.
+  // On the original rig (no rest rotations, the same offsets) the BVH's locals are copied.
   const Motion copied =
       bind_motion(a.character.skeleton, bvh.character.skeleton, bvh.clips[0], "clip.bvh");
   CHECK(max_distance(joint_positions_all(a.character.skeleton, copied), expected) < 1e-3f);
+  // Copying the BVH's local rotations onto the turned rig put the joints elsewhere.
   Motion naive = bound;
   for (int f = 0; f < m.frames; ++f)
     for (int j = 0; j < s.size(); ++j)
       naive.rotation(f, j) = bvh.clips[0].rotation(f, bvh.character.skeleton.find(s.names[j]));
   CHECK(max_distance(joint_positions_all(s, naive), expected) > 0.05f);
+}
+
+TEST_CASE("a body made around a BVH skeleton plays that BVH's clip", "[contacts]") {
+  // make-character --skeleton straightens the rest to a T-pose (other rest rotations) and keeps
+  // the file's offsets: the BVH's local rotations are the pose there; a rebind by rest-relative
+  // world rotations turned every straightened joint twice (the figure upside down).
+  const Asset a = load_asset(source_path("assets/motions/arms-crossed.glb"));
+  const Asset bvh = load_bvh_text(bvh_text(a.character.skeleton, a.clips.at(0)), "clip.bvh");
+  gen::CharacterOptions o;
+  o.vertices = 1500;
+  const Character body = gen::make_character_for_skeleton(bvh, gen::BodyParams{}, o);
+  const Motion bound = bind_motion(body.skeleton, bvh.character.skeleton, bvh.clips[0], "clip.bvh");
+  CHECK(max_distance(joint_positions_all(body.skeleton, bound),
+                     joint_positions_all(bvh.character.skeleton, bvh.clips[0])) < 1e-4f);
 }
 
 TEST_CASE("bind_motion keeps a motion whose skeleton agrees, refuses missing joints",

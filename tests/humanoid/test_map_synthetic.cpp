@@ -380,6 +380,13 @@ TEST_CASE("a JSON override replaces the automatic choice", "[humanoid]") {
     expect(R"({"LeftHand": "mixamorig:LeftHand", "RightHand": "mixamorig:LeftHand"})",
            "both name joint");
     expect(R"({"Head": "mixamorig:HeadTop_End"})", "End Site");
+    expect(R"({"Hips": "mixamorig:LeftHand", "LeftHand": "mixamorig:Hips"})",
+           "the map puts Hips ('mixamorig:LeftHand') below Spine");
+    expect(R"({"LeftHand": "mixamorig:LeftHand", "LeftHand": "mixamorig:LeftHandIndex1"})",
+           "'LeftHand' is given twice");
+    // Hips and Head swapped: the hips below the head (make-motion ran out of memory on one).
+    expect(R"({"Hips": "mixamorig:Head", "Head": "mixamorig:Hips"})",
+           "the map puts Hips ('mixamorig:Head') below");
   }
   SECTION("a missing override file is an error naming it") {
     CHECK_THROWS_WITH(map_humanoid(s, dir.file("nope.json")), Catch::Contains("nope.json"));

@@ -280,10 +280,36 @@ TEST_CASE("BVH: a Z-up file is turned upright, +Z or -Z up", "[io]") {
     Skeleton named = upright;
     CHECK(max_position_error(named, original, sb, b.clips[0]) < 1e-4f);
   }
-  // The same clip written Y-up is not turned.
+  // The same clip written Y-up is not turned, nor with a camera joint 3 m out along Z (the
+  // figure's extent along Z was once what decided).
   const Asset a = load_asset(source_path("assets/motions/hands-on-hips.glb"));
   const Asset y = load_bvh_text(bvh_text(a.character.skeleton, a.clips[0]), "yup.bvh");
   CHECK_FALSE(has_warning(y, "up axis"));
+  Skeleton with_camera = a.character.skeleton;
+  with_camera.names.push_back("camera");
+  with_camera.parents.push_back(0);
+  with_camera.rest.push_back(Transform{Vec3(0, 0, 3), Quat::Identity(), Vec3::Ones()});
+  Motion m = Motion::rest_pose(with_camera, a.clips[0].frames, a.clips[0].fps);
+  for (int f = 0; f < m.frames; ++f)
+    for (int j = 0; j < a.character.skeleton.size(); ++j) {
+      m.rotation(f, j) = a.clips[0].rotation(f, j);
+      m.translation(f, j) = a.clips[0].translation(f, j);
+    }
+  const Asset cam = load_bvh_text(bvh_text(with_camera, m), "camera.bvh");
+  CHECK_FALSE(has_warning(cam, "up axis"));
+  CHECK(max_position_error(with_camera, m, cam.character.skeleton, cam.clips[0]) < 1e-4f);
+  // A Y-up rest whose motion lies along Z (laid down by its root) is kept, with a warning.
+  Skeleton s, upright;
+  Motion lying, original;
+  turned_clip(float(M_PI) / 2, s, lying, upright, original);
+  Skeleton rest_up = s;
+  rest_up.rest[0].rotation = Quat::Identity();
+  Motion laid = lying;
+  for (int f = 0; f < laid.frames; ++f)
+    laid.rotation(f, 0) = s.rest[0].rotation;
+  const Asset l = load_bvh_text(bvh_text(rest_up, laid), "lying.bvh");
+  CHECK(has_warning(l, "kept as it is (a figure lying down)"));
+  CHECK(max_position_error(rest_up, laid, l.character.skeleton, l.clips[0]) < 1e-4f);
 }
 
 TEST_CASE("BVH: position channels on every joint do not make the figure taller", "[io]") {
@@ -303,4 +329,26 @@ TEST_CASE("BVH: position channels on every joint do not make the figure taller",
   CHECK(has_warning(b, "centimetres assumed"));
   CHECK(has_warning(b, " units = 1.5")); // the figure's 1.56 m extent, not 3.1 m
   CHECK(max_position_error(s, m, b.character.skeleton, b.clips[0]) < 1e-4f);
+}
+
+TEST_CASE("BVH export keeps a Mixamo-style end joint's name", "[io]") {
+  // "HeadTop_End" under "Head" was written as Head's End Site and came back as "Head_End": the
+  // file no longer matched the character it came from (retarget --motion refused it).
+  Skeleton s;
+  s.names = {"Hips", "Head", "HeadTop_End", "Hand", "Hand_End"};
+  s.parents = {-1, 0, 1, 0, 3};
+  s.rest.resize(5);
+  s.rest[1].translation = Vec3(0, 0.6f, 0);
+  s.rest[2].translation = Vec3(0, 0.2f, 0);
+  s.rest[3].translation = Vec3(0.5f, 0.4f, 0);
+  s.rest[4].translation = Vec3(0.1f, 0, 0);
+  const Motion m = Motion::rest_pose(s, 3, 30);
+  const std::string text = bvh_text(s, m);
+  CHECK(text.find("JOINT HeadTop_End") != std::string::npos);
+  CHECK(text.find("JOINT Hand_End") == std::string::npos); // the importer's name: an End Site
+  LoadOptions o;
+  o.bvh_scale = 0.01f;
+  const Asset b = load_bvh_text(text, "ends.bvh", o);
+  for (const std::string& name : s.names)
+    CHECK(b.character.skeleton.find(name) >= 0);
 }
