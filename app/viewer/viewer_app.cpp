@@ -190,6 +190,8 @@ void ViewerState::open_from_fields() {
   r.clip = clip;
   r.targets = split_commas(targets_text);
   carry_maps(requested, r);
+  if (scene && r.source_map.empty() && r.target_maps.empty())
+    carry_maps(scene->request, r); // a later failed open asked for other files
   open(r);
 }
 

@@ -110,8 +110,8 @@ void apply_humanoid_override(HumanoidMap& m, const Skeleton& s, const std::strin
       if (a == j) {
         const std::string problem = "the map puts Hips (" + quoted(s.names[hips]) + ") below " +
                                     kCanonName[c] + " (" + quoted(s.names[j]) +
-                                    ") in the skeleton: the hips must be above every other "
-                                    "mapped joint";
+                                    ") in the skeleton: no mapped joint may be above the "
+                                    "hips";
         m = automatic;
         throw Error(json_path, problem);
       }

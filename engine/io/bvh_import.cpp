@@ -280,9 +280,14 @@ const char* axis_name(int a) {
   return a >= 0 && a < 6 ? names[a] : "?";
 }
 
+struct Upright {
+  std::string warning; ///< what was done, or ""
+  bool lying = false;  ///< the figure lies in most frames (kept as it is)
+};
+
 /// A file whose figure stands along another axis than +Y (bvh_import.h, "Up axis"): turns the
-/// rig so that the head is above the feet along +Y. Returns the warning, or "".
-std::string stand_upright(const bvh::File& f, Rig& rig) {
+/// rig so that the head is above the feet along +Y.
+Upright stand_upright(const bvh::File& f, Rig& rig) {
   // The head and the feet by the humanoid map of the file's names and hierarchy.
   Skeleton s;
   std::vector<Vec3d> rest(f.joints.size());
@@ -325,14 +330,20 @@ std::string stand_upright(const bvh::File& f, Rig& rig) {
     std::nth_element(comp[k].begin(), comp[k].begin() + comp[k].size() / 2, comp[k].end());
     motion_up[k] = comp[k][comp[k].size() / 2];
   }
-  const int along = dominant_axis(motion_up), rest_along = dominant_axis(up_of(rest));
-  if (along < 0 || along == 2) return {};
+  const int motion_along = dominant_axis(motion_up), rest_along = dominant_axis(up_of(rest));
+  if (motion_along < 0 || motion_along == 2) return {};
   // A rest standing along +Y (the BVH convention's T-pose) with a motion that lies: a clip of
   // someone lying down, not a turned file.
   if (rest_along == 2)
-    return std::string("BVH up axis: the head is ") + axis_name(along) +
-           " of the feet in most frames while the rest pose stands along +Y: kept as it is "
-           "(a figure lying down)";
+    return {std::string("BVH up axis: the head is ") + axis_name(motion_along) +
+                " of the feet in most frames while the rest pose stands along +Y: kept as it is "
+                "(a figure lying down)",
+            true};
+  // The rest's axis where it has one on another line than the motion's (a Z-up file's clip
+  // lying down); on the same line the motion's sign (the iClone CC_Base rests point the other
+  // way along Z from their motion).
+  const int along =
+      rest_along >= 0 && rest_along / 2 != motion_along / 2 ? rest_along : motion_along;
   static const Quatd turns[6] = {
       Quatd(Eigen::AngleAxisd(M_PI / 2, Vec3d::UnitZ())),  // +X -> +Y
       Quatd(Eigen::AngleAxisd(-M_PI / 2, Vec3d::UnitZ())), // -X -> +Y
@@ -342,10 +353,12 @@ std::string stand_upright(const bvh::File& f, Rig& rig) {
       Quatd(Eigen::AngleAxisd(M_PI / 2, Vec3d::UnitX())),  // -Z -> +Y
   };
   rig.set_up(turns[along]);
-  return std::string("BVH up axis: the figure stands along ") + axis_name(along) +
-         " (its head over its feet in most frames; rest pose " +
-         (rest_along >= 0 ? std::string("along ") + axis_name(rest_along) : "along no axis") +
-         "): turned upright (" + axis_name(along) + " -> +Y)";
+  return {std::string("BVH up axis: the figure stands along ") + axis_name(along) +
+              " (the head over the feet along " + axis_name(motion_along) +
+              " in most frames, rest pose along " +
+              (rest_along >= 0 ? axis_name(rest_along) : "no axis") + "): turned upright (" +
+              axis_name(along) + " -> +Y)",
+          along != motion_along}; // turned by its rest, the clip still lies
 }
 
 struct Unit {
@@ -423,7 +436,8 @@ Asset load_bvh_text(std::string_view text, const std::string& path, const LoadOp
   // The joints' conventions and the up axis first, then the units (the extent does not depend
   // on the roots' convention), then the roots' convention.
   decide_joint_conventions(f, rig);
-  if (std::string w = stand_upright(f, rig); !w.empty()) asset.warnings.push_back(w);
+  const Upright upright = stand_upright(f, rig);
+  if (!upright.warning.empty()) asset.warnings.push_back(upright.warning);
   Extent ext = tallest_frame(f, rig);
   double unit = options.bvh_scale;
   std::string unit_msg;
@@ -431,10 +445,9 @@ Asset load_bvh_text(std::string_view text, const std::string& path, const LoadOp
     unit_msg = "BVH units: " + fmt("%g", unit) + " m per file unit (given); the figure is " +
                fmt("%.2f", ext.height * unit) + " m tall (vertical joint extent)";
   } else {
-    // The height, unless the figure clearly lies (its longest extent 1.5 times its height; an
-    // arm span or a stride is about the height at most).
-    const bool lying = ext.longest > 1.5 * ext.height;
-    if (!lying) {
+    // The height, unless the figure lies (its head beside its feet in most frames, a rest
+    // standing along +Y): then its longest extent along any axis.
+    if (!upright.lying) {
       ext.longest = ext.height;
       ext.longest_axis = 1;
       ext.longest_frame = ext.frame;
@@ -457,7 +470,7 @@ Asset load_bvh_text(std::string_view text, const std::string& path, const LoadOp
   }
   asset.warnings.push_back(decide_root_conventions(f, rig, unit));
   asset.warnings.push_back(unit_msg);
-  if (ext.height > 0 && ext.height < 0.5 * ext.z_extent)
+  if (ext.height > 0 && ext.height < 0.5 * ext.z_extent && upright.warning.empty())
     asset.warnings.push_back("the figure is " + fmt("%.2f", ext.z_extent / ext.height) +
                              " times longer along Z than along Y on its tallest frame: the "
                              "file may be Z-up (it was not rotated)");

@@ -43,9 +43,8 @@
 // Units. LoadOptions::bvh_scale (metres per file unit) when > 0. Otherwise: the figure's joint
 // extent (all joints and End Sites, max - min along each axis) is measured on up to 64 frames
 // spread over the clip and the largest vertical value is taken (the tallest pose: a standing
-// person, not a crouch), or the largest along any axis (non-root joints) when that is more
-// than 1.5 times as long (the figure lies: a clip whose root turns a Y-up skeleton along Z); the
-// candidate unit
+// person, not a crouch), or the largest along any axis (non-root joints) when the figure lies
+// ("Up axis" below: a clip whose root lays a Y-up skeleton along Z); the candidate unit
 // among millimetre, centimetre, inch, CMU unit (1/0.45 inch = 0.05644 m, the cgspeed
 // 3dsMax-friendly files) and metre that brings this extent nearest to 1.6 m (in ratio) is chosen.
 // The unit and the extent go into Asset::warnings. Adults of 1.0-2.5 m come out right in cm files;
@@ -64,9 +63,12 @@
 // upright: the humanoid map of the file's names and hierarchy (engine/humanoid) gives the head
 // and the feet, and when the head is over the feet along another axis than +Y (the median of
 // the head-minus-feet vector over up to 64 frames, one axis carrying at least 70 % of it) every
-// offset, translation and rotation is turned to bring that axis to +Y (+Z: -90 degrees about X,
-// so Blender's -Y forward becomes +Z), with a warning. A rest pose standing along +Y with such a
-// motion is a clip lying down, kept (with a warning). The motion decides, not the rest: the
+// offset, translation and rotation is turned to bring the up axis to +Y (+Z: -90 degrees about
+// X, so Blender's -Y forward becomes +Z), with a warning. The up axis is the rest pose's when
+// that is another axis line than the motion's (a Z-up file's clip lying down), else the
+// motion's (on the same line the motion's sign wins: the iClone CC_Base rests point the other
+// way along Z). A rest pose standing along +Y with such a motion is a clip lying down, kept
+// (with a warning). The motion decides, not the rest: the
 // iClone CC_Base rests lie along Z while their motion stands along Y; a prop joint far out (a
 // camera bone) does not move the head. Without a head and a foot to judge by, nothing is turned;
 // when the figure's vertical extent is then less than half its Z extent on the tallest frame, a

@@ -147,13 +147,19 @@ Motion bind_motion(const Skeleton& to, const Skeleton& from, const Motion& m,
   // The same offsets below the roots (the roots' rest placement may differ: a BVH root OFFSET
   // of 0): the local transforms hold the same pose, whatever the rest rotations (a body made
   // around a BVH skeleton straightens its rest to a T-pose and keeps the file's offsets).
+  // The hierarchies must agree too (each matched joint under the match of its parent, roots
+  // matching roots, at the same scale): a local transform is relative to its parent.
   bool same_offsets = true, same_rest = true;
   for (int j = 0; j < to.size() && same_offsets; ++j) {
     if (src[j] < 0) continue;
     const Transform &a = to.rest[j], &b = from.rest[src[j]];
     same_rest =
         same_rest && same_offset(a, b, length) && a.rotation.angularDistance(b.rotation) < 1e-4f;
-    if (to.parents[j] >= 0) same_offsets = same_offset(a, b, length);
+    const int p = to.parents[j], fp = from.parents[src[j]];
+    if (p >= 0)
+      same_offsets = src[p] >= 0 && fp == src[p] && same_offset(a, b, length);
+    else
+      same_offsets = fp < 0 && (a.scale - b.scale).cwiseAbs().maxCoeff() < 1e-5f;
   }
   if (same_rest && to.names == from.names) return m;
   return same_offsets ? copy_locals(to, m, src) : rebind_world(to, from, m, src, lt, lf);

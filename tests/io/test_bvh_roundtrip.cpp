@@ -310,6 +310,18 @@ TEST_CASE("BVH: a Z-up file is turned upright, +Z or -Z up", "[io]") {
   const Asset l = load_bvh_text(bvh_text(rest_up, laid), "lying.bvh");
   CHECK(has_warning(l, "kept as it is (a figure lying down)"));
   CHECK(max_position_error(rest_up, laid, l.character.skeleton, l.clips[0]) < 1e-4f);
+  // A Z-up file (rest along +Z) whose clip lies along +X: turned by its rest, so the clip lies
+  // on a floor (along +X, Y up) instead of standing on a wall.
+  const Quat lay = Quat(Eigen::AngleAxisf(-float(M_PI) / 2, Vec3::UnitZ()));
+  Motion on_floor = lying;
+  for (int f = 0; f < on_floor.frames; ++f)
+    on_floor.rotation(f, 0) = s.rest[0].rotation * lay;
+  const Asset z = load_bvh_text(bvh_text(s, on_floor), "zup_lying.bvh");
+  CHECK(has_warning(z, "stands along +Z (the head over the feet along +X"));
+  Motion expected = on_floor;
+  for (int f = 0; f < expected.frames; ++f)
+    expected.rotation(f, 0) = lay;
+  CHECK(max_position_error(rest_up, expected, z.character.skeleton, z.clips[0]) < 1e-4f);
 }
 
 TEST_CASE("BVH: position channels on every joint do not make the figure taller", "[io]") {
