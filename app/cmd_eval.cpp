@@ -155,7 +155,7 @@ int run(int argc, char** argv) {
   std::vector<std::vector<std::string>> warnings(cases.size()); // per case
   ProgressBar bar("eval", quiet);
   const double per_case = 1.0 / cases.size();
-  for (size_t c = 0; c < cases.size(); ++c) {
+  auto run_case = [&](size_t c) {
     const Case& k = cases[c];
     LoadedInputs in = load_inputs(k.source, k.motion, k.clip, k.target, sf.bvh_scale_checked());
     in.source.character.map_override = k.map;
@@ -193,6 +193,16 @@ int run(int argc, char** argv) {
         continue;
       }
       results[c].push_back(rt.run(settings[m], progress, options));
+    }
+  };
+  for (size_t c = 0; c < cases.size(); ++c) {
+    try {
+      run_case(c);
+    } catch (const Cancelled&) {
+      throw;
+    } catch (const Error& e) {
+      // Which case it was (a map or reference file can serve several).
+      throw Error("case \"" + cases[c].name + "\" of " + cases_path + ": " + e.what());
     }
   }
   bar.finish();

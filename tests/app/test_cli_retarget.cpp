@@ -412,6 +412,7 @@ TEST_CASE("retarget, make-motion, eval and render take humanoid map overrides", 
             tactile_cmd("eval --quiet --methods copy --cases '" + dir.file("cases.json") + "'"),
             &log) == 1);
   CHECK(log.find("after the override " + no_head) != std::string::npos);
+  CHECK(log.find("case \"case 0\" of " + dir.file("cases.json") + ": ") != std::string::npos);
   std::ofstream(dir.file("absent.json")) << R"([{"source": ")" << clap << R"(", "target": ")"
                                          << bulky << R"(", "map": "nowhere.json"}])";
   CHECK(run_command(
