@@ -66,7 +66,8 @@ int run(int argc, char** argv) {
       "or to PNG frames in a folder (frame_00000.png ...). Several targets or methods give a\n"
       "grid of labelled cells with each result's metrics. Method 'rest' shows a target in its\n"
       "rest pose. With no arguments: the bundled defaults (assets/, else shared data).\n"
-      "--fps is both the video frame rate (default 30) and the retarget's output rate.");
+      "--fps F sets both the video frame rate (default 30) and the retarget's output rate\n"
+      "(default the source's).");
   p.option("--source", "S", "source character (.glb/.gltf/.bvh)", &source)
       .option("--motion", "M", "motion file on the source's skeleton (default: a clip of S)",
               &motion)
@@ -94,7 +95,10 @@ int run(int argc, char** argv) {
       .option("--overlays", "LIST",
               "contacts,penetrations,feet,labels,skeleton | all | none (default all but skeleton)",
               &overlays)
-      .option("--frames", "N", "render only the first N frames (default: the whole clip)", &frames)
+      .option("--frames", "N",
+              "render N frames (default 0: the clip's length; beyond it the clip loops, as for "
+              "an orbit)",
+              &frames)
       .option(
           "--samples", "N",
           "MSAA samples, 0 = off (default 0: 4 smooths edges at about 1/3 the speed on llvmpipe)",
@@ -113,7 +117,7 @@ int run(int argc, char** argv) {
   rs.compose.follow = follow;
   rs.samples = std::max(0, samples);
   rs.output.path = out;
-  if (frames < 0) throw UsageError("--frames must be positive");
+  if (frames < 0) throw UsageError("--frames must be positive (or 0: the clip's length)");
   if (!(rs.compose.fps > 0) || rs.compose.fps > 1000)
     throw UsageError("--fps must be within 0..1000 frames per second");
   if (samples < 0 || samples > 16) throw UsageError("--samples must be within 0..16");
@@ -178,8 +182,8 @@ int run(int argc, char** argv) {
   bar.finish();
   print_warnings(built.warnings);
   std::fputs(app::metrics_table(built.results).c_str(), stdout);
-  std::printf("%s: %d frames, %dx%d at %g fps (%.1f s, %s)\n", sum.path.c_str(), sum.frames, width,
-              height, double(rs.compose.fps), sum.seconds, sum.gl.c_str());
+  std::printf("%s: %d frames, %dx%d at %g fps (rendered in %.1f s, %s)\n", sum.path.c_str(),
+              sum.frames, width, height, double(rs.compose.fps), sum.seconds, sum.gl.c_str());
   return 0;
 }
 
