@@ -37,7 +37,7 @@ std::string frame_runs(const std::vector<int>& frames) {
 }
 
 int run(int argc, char** argv) {
-  std::string source, motion, clip, target, json_out, map_source, map_target, gap = "surface";
+  std::string source, motion, clip, target, json_out, gap = "surface";
   bool quiet = false, brief = false;
   ArgParser p("contacts", "--source S [--motion M | --clip C] [--target T] [--json OUT]",
               "Detects the self-contacts of a source motion (hand groups against every other\n"
@@ -57,10 +57,10 @@ int run(int argc, char** argv) {
       .option("--json", "OUT", "write the full result as JSON", &json_out)
       .option("--gap", "surface|vertices",
               "how the 0.2 cm touch test measures the gap (default surface)", &gap)
-      .option("--map", "MAP.json", "humanoid map override for the source", &map_source)
-      .option("--target-map", "MAP.json", "humanoid map override for the target", &map_target)
       .flag("--brief", "no per-frame lines, only the summary", &brief)
       .flag("--quiet", "no progress bar", &quiet);
+  MapFlags maps;
+  maps.declare(p, false);
   double bvh_scale_flag = 0;
   declare_bvh_scale(p, &bvh_scale_flag);
   if (!p.parse(argc, argv)) return 0;
@@ -121,7 +121,7 @@ int run(int argc, char** argv) {
       return bar.update(lo + (hi - lo) * f, s);
     };
   };
-  const HumanoidMap smap = map_humanoid_of(src.character.skeleton, source, map_source);
+  const HumanoidMap smap = map_humanoid_of(src.character.skeleton, source, maps.source);
   const CanonRig srig = build_source_rig(src.character, smap, m);
   const double split = tgt ? 0.85 : 1.0;
   ContactAnalysis a = has_mesh
@@ -131,7 +131,7 @@ int run(int argc, char** argv) {
   std::optional<ReachGateResult> gate;
   std::vector<std::string> reach; // the warnings about contacts out of reach
   if (tgt) {
-    const HumanoidMap tmap = map_humanoid_of(tgt->character.skeleton, target, map_target);
+    const HumanoidMap tmap = map_humanoid_of(tgt->character.skeleton, target, maps.target(0, 1));
     const CanonRig trig = build_canon_rig(tgt->character, tmap);
     corr = compute_correspondence(srig, trig, {}, progress(split, 1.0));
     const auto sposes = canon_poses_from_motion(src.character.skeleton, srig, m);

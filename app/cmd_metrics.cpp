@@ -20,7 +20,7 @@ namespace {
 
 int run(int argc, char** argv) {
   std::string source, motion, clip, target, result, result_clip, json_out, geodesic = "on";
-  std::string map_source, map_target, reference;
+  std::string reference;
   double sigma = 0.5;
   bool quiet = false;
   ArgParser p("metrics",
@@ -47,9 +47,9 @@ int run(int argc, char** argv) {
       .option("--sigma", "S", "cone distance field parameter (height-normalised, default 0.5)",
               &sigma)
       .option("--geodesic", "on|off", "geodesic pair weights of Eq. 5 (default on)", &geodesic)
-      .option("--map", "MAP.json", "humanoid map override for the source", &map_source)
-      .option("--target-map", "MAP.json", "humanoid map override for the target", &map_target)
       .flag("--quiet", "no progress bar", &quiet);
+  MapFlags maps;
+  maps.declare(p, false);
   double bvh_scale_flag = 0;
   declare_bvh_scale(p, &bvh_scale_flag);
   if (!p.parse(argc, argv)) return 0;
@@ -97,8 +97,8 @@ int run(int argc, char** argv) {
   ms.sigma = sigma;
   ms.geodesic = geodesic == "on";
   ProgressBar bar("metrics", quiet);
-  const HumanoidMap smap = map_humanoid_of(src.character.skeleton, source, map_source);
-  const HumanoidMap tmap = map_humanoid_of(tgt.character.skeleton, target, map_target);
+  const HumanoidMap smap = map_humanoid_of(src.character.skeleton, source, maps.source);
+  const HumanoidMap tmap = map_humanoid_of(tgt.character.skeleton, target, maps.target(0, 1));
   const CanonRig srig = build_source_rig(src.character, smap, sm);
   const CanonRig trig = build_canon_rig(tgt.character, tmap);
   MetricsCase in;

@@ -64,6 +64,15 @@ public:
   }
   const Quatd& up() const { return up_; }
   Vec3d offset(int j) const { return up_ * f_.joints[j].offset; }
+  /// World positions of every joint in the rest pose (no rotations, the OFFSETs; upright).
+  std::vector<Vec3d> rest_positions() const {
+    std::vector<Vec3d> p(static_cast<size_t>(n_));
+    for (int j = 0; j < n_; ++j) {
+      const int par = f_.joints[j].parent;
+      p[size_t(j)] = (par >= 0 ? p[size_t(par)] : Vec3d::Zero()) + offset(j);
+    }
+    return p;
+  }
 
   /// Local translation of joint j at frame fr under the joint's convention (upright).
   Vec3d translation(int fr, int j) const { return up_ * raw_translation(fr, j, absolute_[j]); }
@@ -190,14 +199,11 @@ double rest_lift(const bvh::File& f, const Rig& rig, double clip_height, double 
   for (size_t j = 0; j < f.joints.size(); ++j)
     if (f.joints[j].parent < 0 && (f.joints[j].offset.norm() > 0 || !rig.has_position(int(j))))
       return 0;
-  // Rest pose: no rotations, the OFFSETs as translations.
-  std::vector<double> y(f.joints.size(), 0.0);
+  const std::vector<Vec3d> rest = rig.rest_positions();
   double lo = std::numeric_limits<double>::max(), hi = -lo;
   for (size_t j = 0; j < f.joints.size(); ++j) {
-    const bvh::Joint& jt = f.joints[j];
-    y[j] = (jt.parent >= 0 ? y[size_t(jt.parent)] : 0.0) + rig.offset(int(j)).y();
-    hi = std::max(hi, y[j]);
-    if (jt.parent >= 0 || f.joints.size() == 1) lo = std::min(lo, y[j]);
+    hi = std::max(hi, rest[j].y());
+    if (f.joints[j].parent >= 0 || f.joints.size() == 1) lo = std::min(lo, rest[j].y());
   }
   // Only an upright rest pose (not the lying CC_Base ones) whose feet miss the clip's floor by
   // more than a tenth of the figure.
@@ -290,16 +296,14 @@ struct Upright {
 Upright stand_upright(const bvh::File& f, Rig& rig) {
   // The head and the feet by the humanoid map of the file's names and hierarchy.
   Skeleton s;
-  std::vector<Vec3d> rest(f.joints.size());
-  for (size_t j = 0; j < f.joints.size(); ++j) {
-    const bvh::Joint& jt = f.joints[j];
+  for (const bvh::Joint& jt : f.joints) {
     s.names.push_back(jt.end_site ? f.joints[size_t(jt.parent)].name + "_End" : jt.name);
     s.parents.push_back(jt.parent);
     Transform t;
     t.translation = jt.offset.cast<float>();
     s.rest.push_back(t);
-    rest[j] = (jt.parent >= 0 ? rest[size_t(jt.parent)] : Vec3d::Zero()) + jt.offset;
   }
+  const std::vector<Vec3d> rest = rig.rest_positions(); // not turned yet: the file's axes
   HumanoidMap map;
   try {
     map = map_humanoid_partial(s);
